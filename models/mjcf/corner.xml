@@ -1,0 +1,181 @@
+<mujoco model="corner">
+  <!-- 1/5-scale double-wishbone corner (Traxxas X-Maxx-like), seed §4.2.1.1.
+       Corner frame: X forward, Y left (outboard = +Y), Z up, metres; origin on the road surface
+       under the wheel centre at the design ride height. Every body frame sits at that origin
+       with identity orientation, so every position below (joint, site, COM, geom) reads directly
+       as a hardpoint in the corner frame. Hardpoints and masses: models/README.md.
+
+       Unsprung bookkeeping as in the seed (§4.2.1.1: connecting parts split half/half):
+         upright 0.328 + wheel 0.410 (tire file) + shock lower half 0.030
+         + 1/2 (LCA 0.100 + UCA 0.050 + tie rod 0.010) = 0.848 kg
+       Sprung: chassis bracket 0.277 (incl. shock upper half) + bearing plate 0.900 (rig.xml)
+         + 1/2 (0.160) = 1.257 kg.
+       The massless tie-rod spring's 10 g sit as halves in the upright (0.333) and the bracket
+       (0.282); the arms are bodies, so their halves are their own inertia. -->
+  <include file="common/materials.xml"/>
+  <include file="common/defaults.xml"/>
+
+  <worldbody>
+    <body name="chassis">
+      <!-- Mount bracket carrying the arm pivots and the shock tower; bolted to the bearing plate. -->
+      <inertial pos="0 -0.14 0.11" mass="0.282" diaginertia="4e-4 2e-4 4e-4"/>
+      <geom name="bracket" type="box" pos="0 -0.16 0.11" size="0.045 0.008 0.075" material="aluminium"/>
+      <geom name="shock_tower" type="capsule" fromto="0.020 -0.085 0.180 0.020 -0.152 0.180" size="0.005" material="aluminium"/>
+      <site name="acc_sprung" pos="0 -0.16 0.11"/>
+      <site name="lca_pivot_front" pos="0.032 -0.150 0.052"/>
+      <site name="lca_pivot_back" pos="-0.032 -0.150 0.046"/>
+      <site name="uca_pivot_front" pos="0.026 -0.128 0.121"/>
+      <site name="uca_pivot_back" pos="-0.026 -0.128 0.116"/>
+      <site name="shock_top" pos="0.020 -0.085 0.180"/>
+      <site name="tierod_chassis" pos="-0.040 -0.135 0.082"/>
+
+      <!-- Lower A-arm. The pivot axis through the front and back pivots is pitched (anti-dive):
+           the back pivot sits 6 mm lower. The arm flexes about the shock mount (§5.3.1, Fig 97):
+           inner segment (pivots to shock mount) and outer segment (shock mount to ball joint)
+           are joined by a bend joint (about the pivot axis) and an in-plane bend joint (about
+           z, fore-aft compliance of the hub). No twist joint: the ball joint transmits no
+           moment, so arm twist would be a ~600 Hz local mode of the 70 g segment with no
+           in-band effect, and a numerical stiffness problem at the 0.25 ms step. -->
+      <body name="lca_inner">
+        <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9956 0 0.0933"/>
+        <inertial pos="0.002 -0.108 0.050" mass="0.060" diaginertia="6.0e-5 2.5e-5 8.0e-5"/>
+        <geom class="arm" fromto="0.032 -0.150 0.052 0.004 -0.066 0.055"/>
+        <geom class="arm" fromto="-0.032 -0.150 0.046 0.004 -0.066 0.055"/>
+        <site name="acc_lca_chassis_front" pos="0.026 -0.132 0.053"/>
+        <site name="acc_lca_chassis_back" pos="-0.024 -0.132 0.048"/>
+        <body name="lca_outer">
+          <joint name="lca_bend" class="arm" pos="0.004 -0.066 0.055" axis="0.9956 0 0.0933"/>
+          <joint name="lca_bend_inplane" class="arm" pos="0.004 -0.066 0.055" axis="0 0 1"/>
+          <!-- 0.040 kg of arm plus the shock's lower half (0.030 kg) at its mount. -->
+          <inertial pos="0.007 -0.052 0.056" mass="0.070" diaginertia="1.6e-5 6.0e-6 1.8e-5"/>
+          <geom class="arm" fromto="0.004 -0.066 0.055 0.000 -0.030 0.058"/>
+          <geom class="arm" fromto="0.014 -0.062 0.056 0.000 -0.030 0.058" size="0.003"/>
+          <site name="shock_bottom" pos="0.014 -0.062 0.056"/>
+          <site name="acc_lca_hub_front" pos="0.008 -0.040 0.057"/>
+          <site name="acc_lca_hub_back" pos="-0.008 -0.040 0.057"/>
+          <site name="lbj" pos="0.000 -0.030 0.058"/>
+
+          <body name="upright">
+            <!-- Hub carrier with wheel bearings and steering arm; the wheel (tire file) spins on
+                 it about Y at the hub centre. -->
+            <joint name="lbj" type="ball" pos="0.000 -0.030 0.058" damping="0.0002"/>
+            <inertial pos="0 -0.024 0.088" mass="0.333" diaginertia="2.2e-4 1.6e-4 1.4e-4"/>
+            <geom type="capsule" fromto="0.000 -0.030 0.058 -0.004 -0.040 0.123" size="0.008" material="aluminium"/>
+            <geom type="cylinder" fromto="0 -0.030 0.0885 0 -0.010 0.0885" size="0.016" material="aluminium"/>
+            <geom type="capsule" fromto="0 -0.030 0.085 -0.040 -0.030 0.085" size="0.004" material="aluminium"/>
+            <site name="hub" pos="0 0 0.0885"/>
+            <site name="acc_unsprung" pos="0 -0.020 0.0885"/>
+            <site name="ubj_upright_xp" pos="0.016 -0.040 0.123"/>
+            <site name="ubj_upright_xn" pos="-0.024 -0.040 0.123"/>
+            <site name="ubj_upright_yp" pos="-0.004 -0.020 0.123"/>
+            <site name="ubj_upright_yn" pos="-0.004 -0.060 0.123"/>
+            <site name="ubj_upright_zp" pos="-0.004 -0.040 0.143"/>
+            <site name="ubj_upright_zn" pos="-0.004 -0.040 0.103"/>
+            <site name="tierod_upright" pos="-0.040 -0.030 0.085"/>
+          </body>
+        </body>
+      </body>
+
+      <!-- Upper A-arm, pivot axis pitched less steeply than the lower one (anti-dive). One rigid
+           body: it is light (50 g) and closes the loop at the upper ball joint, so a second
+           segment would be a near-massless body between two stiff elements; its in-plane bending
+           compliance (plastic legs and pivot bushings) is lumped at the pivots instead. Twist
+           about the arm's own axis leaves the ball joint in place (a local mode only). -->
+      <body name="uca">
+        <joint name="uca_pivot" class="pivot" pos="0.026 -0.128 0.121" axis="0.9954 0 0.0957"/>
+        <joint name="uca_bend_inplane" class="arm" pos="0.000 -0.128 0.1185" axis="0 0 1"/>
+        <inertial pos="-0.001 -0.085 0.120" mass="0.050" diaginertia="4.0e-5 1.2e-5 5.0e-5"/>
+        <geom class="arm" fromto="0.026 -0.128 0.121 -0.004 -0.040 0.123" size="0.0035"/>
+        <geom class="arm" fromto="-0.026 -0.128 0.116 -0.004 -0.040 0.123" size="0.0035"/>
+        <site name="acc_uca_chassis" pos="0.000 -0.115 0.120"/>
+        <site name="acc_uca_hub" pos="-0.003 -0.048 0.122"/>
+        <site name="ubj" pos="-0.004 -0.040 0.123"/>
+      </body>
+
+    </body>
+  </worldbody>
+
+  <tendon>
+    <!-- Closed loops as stiff springs, not equality constraints. MuJoCo's soft constraints act
+         at acceleration level, so their stiffness in N/m scales with the effective mass they
+         see, which changes when the wheel is removed: linearised subsystems then fail to add
+         up (1e-4 on the hub's vertical FRF, 1e-2 on rotations at 57 Hz in a prototype). A
+         spring has one stiffness whatever it is attached to.
+         Upper ball joint: stiff springs from the arm's ball to points 20 mm either side of it
+         along X, Y and Z on the upright, in opposed pairs (1e5 N/m each, 2e5 N/m per axis: a
+         plastic RC ball joint's compliance, chosen). To first order a pair measures the
+         relative displacement and resists no rotation; opposed, the two halves of the static
+         load they carry (one compressed, one stretched) cancel each other's geometric
+         stiffness, which a single 20 mm spring under the joint's ~10 N would turn into
+         +-500 N/m of spurious lateral stiffness. -->
+    <spatial name="ubj_xp" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_xp"/>
+    </spatial>
+    <spatial name="ubj_xn" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_xn"/>
+    </spatial>
+    <spatial name="ubj_yp" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_yp"/>
+    </spatial>
+    <spatial name="ubj_yn" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_yn"/>
+    </spatial>
+    <spatial name="ubj_zp" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_zp"/>
+    </spatial>
+    <spatial name="ubj_zn" stiffness="1e5" damping="1.5" springlength="0.02" width="0.001" rgba="0.3 0.3 0.3 1">
+      <site site="ubj"/><site site="ubj_upright_zn"/>
+    </spatial>
+    <!-- Tie rod (toe link): a two-force member with ball ends, so an axial spring between its
+         chassis and steering-arm points: E A / L of a 3 mm, 105 mm plastic rod, 1.7e5 N/m. Its
+         10 g are split between chassis and upright as in the seed's bookkeeping. -->
+    <spatial name="tierod" stiffness="1.7e5" damping="2" springlength="0.10504" width="0.002" rgba="0.55 0.56 0.6 1">
+      <site site="tierod_chassis"/><site site="tierod_upright"/>
+    </spatial>
+    <!-- Coil-over: spring (stock 1199 N/m coil rate, §4.2.1.1) and damper between the lower
+         arm's off-centre mount and the shock tower. rig.build sets rate, free length (so the
+         static pose is the design pose) and damping ("normal" or "emptied"). -->
+    <spatial name="coilover" stiffness="1199" damping="0.5" springlength="0.14" width="0.004" rgba="0.8 0.1 0.1 1">
+      <site site="shock_bottom"/>
+      <site site="shock_top"/>
+    </spatial>
+  </tendon>
+
+  <sensor>
+    <accelerometer name="acc:sprung" site="acc_sprung"/>
+    <accelerometer name="acc:unsprung" site="acc_unsprung"/>
+    <accelerometer name="acc:lca_chassis_front" site="acc_lca_chassis_front"/>
+    <accelerometer name="acc:lca_chassis_back" site="acc_lca_chassis_back"/>
+    <accelerometer name="acc:lca_hub_front" site="acc_lca_hub_front"/>
+    <accelerometer name="acc:lca_hub_back" site="acc_lca_hub_back"/>
+    <accelerometer name="acc:uca_chassis" site="acc_uca_chassis"/>
+    <accelerometer name="acc:uca_hub" site="acc_uca_hub"/>
+    <!-- Virtual hub sensors (the real rig had none): translations and rotations. -->
+    <framepos name="pos:hub" objtype="site" objname="hub"/>
+    <framequat name="quat:hub" objtype="site" objname="hub"/>
+    <framelinacc name="linacc:hub" objtype="site" objname="hub"/>
+    <frameangacc name="angacc:hub" objtype="site" objname="hub"/>
+    <!-- Positions of the accelerometer points, for linearised FRFs (labels "<point>:<axis>"). -->
+    <framepos name="pos:sprung" objtype="site" objname="acc_sprung"/>
+    <framepos name="pos:unsprung" objtype="site" objname="acc_unsprung"/>
+    <framepos name="pos:lca_chassis_front" objtype="site" objname="acc_lca_chassis_front"/>
+    <framepos name="pos:lca_chassis_back" objtype="site" objname="acc_lca_chassis_back"/>
+    <framepos name="pos:lca_hub_front" objtype="site" objname="acc_lca_hub_front"/>
+    <framepos name="pos:lca_hub_back" objtype="site" objname="acc_lca_hub_back"/>
+    <framepos name="pos:uca_chassis" objtype="site" objname="acc_uca_chassis"/>
+    <framepos name="pos:uca_hub" objtype="site" objname="acc_uca_hub"/>
+    <tendonpos name="len:coilover" tendon="coilover"/>
+  </sensor>
+
+  <actuator>
+    <!-- Ideal virtual force and moment actuators at the hub centre. rig.build points their
+         refsite at the rig's corner_frame site, so the directions stay fixed in the corner
+         frame (X, Y, Z) however the hub moves. -->
+    <motor name="f:hub:x" site="hub" gear="1 0 0 0 0 0"/>
+    <motor name="f:hub:y" site="hub" gear="0 1 0 0 0 0"/>
+    <motor name="f:hub:z" site="hub" gear="0 0 1 0 0 0"/>
+    <motor name="f:hub:rx" site="hub" gear="0 0 0 1 0 0"/>
+    <motor name="f:hub:ry" site="hub" gear="0 0 0 0 1 0"/>
+    <motor name="f:hub:rz" site="hub" gear="0 0 0 0 0 1"/>
+  </actuator>
+</mujoco>

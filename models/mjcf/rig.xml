@@ -1,0 +1,51 @@
+<mujoco model="rig">
+  <!-- The small-scale test rig of seed §4.3 in the corner frame (X forward, Y left, Z up, m):
+       two vertical steel guide rails with linear ball bearings carrying the mounting plate (the
+       sprung mass; the corner bolts to it at "corner_mount"), and the stationary road plate
+       (oak plywood with a thin steel sheet) whose top surface is z = 0.
+       The frame is treated as rigid: its first modes are >= 230 Hz (§4.3), above the band.
+       Bearing friction (one bearing: mu 0.013, two: 0.057, §4.3) is a Coulomb frictionloss on
+       the bearing joint, set by rig.build from the settled bearing normal load. -->
+  <include file="common/materials.xml"/>
+  <include file="common/defaults.xml"/>
+
+  <compiler angle="radian" autolimits="true"/>
+  <!-- implicit: tendon and joint damping integrated implicitly in full (implicitfast keeps only
+       the diagonal of tendon damping and broke substructure additivity in a prototype).
+       noslip iterations keep frictionloss from creeping below breakaway. The timestep is 4x
+       the equality constraints' 1 ms time constant: at 2x (0.5 ms) the constraint solver made
+       two 176/268 Hz arm-hub modes grow (measured with mjd_transitionFD). -->
+  <option timestep="0.00025" integrator="implicit" solver="Newton" iterations="50" tolerance="1e-12" noslip_iterations="10"/>
+  <visual><global offwidth="1280" offheight="960"/></visual>
+
+  <worldbody>
+    <light pos="0.3 0.3 0.8" dir="-0.3 -0.3 -0.8"/>
+    <!-- The corner frame itself: reference of the ideal hub actuators, whose forces and
+         moments keep their corner-frame directions however the hub moves (dead loads). -->
+    <site name="corner_frame" pos="0 0 0"/>
+    <geom name="rail_front" type="cylinder" fromto="0.05 -0.215 -0.05 0.05 -0.215 0.33" size="0.004" material="steel"/>
+    <geom name="rail_back" type="cylinder" fromto="-0.05 -0.215 -0.05 -0.05 -0.215 0.33" size="0.004" material="steel"/>
+    <geom name="support_beam" type="box" pos="0 -0.235 0.14" size="0.2 0.0095 0.019" material="aluminium"/>
+    <body name="road">
+      <geom name="road_plate" type="box" pos="0 0 -0.0095" size="0.15 0.12 0.0095" material="oak"/>
+      <site name="road_origin" pos="0 0 0"/>
+    </body>
+    <body name="bearing_plate">
+      <!-- Mounting plate with one TWN8 bearing (two in the two-bearing variant: mass unchanged
+           within the rounding of Table 4). -->
+      <joint name="bearing" type="slide" axis="0 0 1" pos="0 -0.215 0.12"/>
+      <inertial pos="0 -0.185 0.12" mass="0.900" diaginertia="3e-3 4e-3 2e-3"/>
+      <geom name="plate" type="box" pos="0 -0.185 0.12" size="0.075 0.006 0.075" material="aluminium"/>
+      <geom name="bearing_block" type="box" pos="0.05 -0.215 0.12" size="0.012 0.012 0.02" material="steel"/>
+      <site name="corner_mount" pos="0 0 0"/>
+      <site name="acc_plate" pos="0 -0.185 0.12"/>
+      <site name="plate_drive" pos="0 -0.185 0.045"/>
+    </body>
+  </worldbody>
+
+  <sensor>
+    <accelerometer name="acc:plate" site="acc_plate"/>
+    <framepos name="pos:plate" objtype="site" objname="acc_plate"/>
+    <jointpos name="q:bearing" joint="bearing"/>
+  </sensor>
+</mujoco>

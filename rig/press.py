@@ -1,0 +1,56 @@
+"""Virtual press test of the foam tire (seed §4.2.1.1, Figs 21-23): static force against deflection.
+
+The wheel assembly stands alone on the road plate and an ideal dead load presses its hub down;
+at each load the model settles to static equilibrium (so the viscoelastic branch has fully
+relaxed, as on the seed's scale) and the deflection is read off the hub height.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from .assembly import (
+    GRAVITY,
+    WHEEL_ASSEMBLY_MASS_KG,
+    WHEEL_CENTRE,
+    _design_deflection_m,
+    _custom,
+    _id,
+    _settle,
+    _spec,
+    build,
+    tire_force,
+)
+
+__all__ = ["press_test", "eq141_force_n"]
+
+
+def eq141_force_n(deflection_mm) -> np.ndarray:
+    """Seed Eq 141: F = -0.0697 d^3 + 1.2336 d^2 + 3.7936 d (N, d in mm), fitted on 0-62 N."""
+    d = np.asarray(deflection_mm, float)
+    return -0.0697 * d**3 + 1.2336 * d**2 + 3.7936 * d
+
+
+def press_test(tire: str = "stock", loads_n: Sequence[float] = (2, 5, 10, 15, 20, 25, 30, 40, 50, 62)):
+    """Deflection (mm) of the tire under each total road force in ``loads_n`` (N).
+
+    Returns ``(road_force_n, deflection_mm)``: the force the road actually carries at each
+    equilibrium (the load applied plus the wheel's weight) and the hub's descent from the
+    height at which the tire just touches.
+    """
+    m = build("tire_only", tire=tire, excitation="virtual", preload_n=max(0.0, loads_n[0] - WHEEL_ASSEMBLY_MASS_KG * GRAVITY))
+    spec = _spec(f"tire_{tire}.xml")
+    free_height = WHEEL_CENTRE[2] + _design_deflection_m(_custom(spec, "static_curve_n_mm"))
+    a = _id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "dead_load:z")
+    site = _id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/centre")
+    forces, deflections = [], []
+    d = None
+    for load in loads_n:
+        m.actuator_biasprm[a, 0] = -(load - WHEEL_ASSEMBLY_MASS_KG * GRAVITY)
+        d = _settle(m, qpos=None if d is None else d.qpos)
+        forces.append(tire_force(m, d))
+        deflections.append((free_height - d.site_xpos[site][2]) * 1e3)
+    return np.array(forces), np.array(deflections)

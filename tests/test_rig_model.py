@@ -1,0 +1,183 @@
+"""The MuJoCo twin: every configuration builds, settles, linearises stably and adds up."""
+
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+import pytest
+
+import fbs
+import rig
+from fbs.peaks import peak_frequencies
+from rig.assembly import BEARING_MU, ConfigError, bearing_normal_load, load_calibration, settled_data
+from rig.linear import LabelError, linearize
+from rig.press import eq141_force_n, press_test
+
+HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]  # what the wheel bearing transmits
+
+VARIANTS = [
+    ("bare", ()),
+    ("assembled", ()),
+    ("assembled", (("excitation", "wire"),)),
+    ("assembled", (("stinger", "short"), ("bearings", 2))),
+    ("assembled", (("stinger", "plastic"), ("tire", "soft"), ("damper", "normal"))),
+    ("assembled", (("excitation", "virtual"), ("spring_rate_n_per_m", 1538.0))),
+    ("tire_only", ()),
+    ("tire_only", (("tire", "soft"),)),
+    ("tire_only", (("excitation", "virtual"),)),
+    ("suspension_only", ()),
+    ("suspension_only", (("support", "spring"),)),
+    ("suspension_only", (("support", "overhead_wire"),)),
+    ("suspension_only", (("support", "dead_load"),)),
+]
+
+
+@lru_cache(maxsize=None)
+def model(config, options=(), friction=True):
+    kw = dict(options)
+    if config != "tire_only":
+        kw["friction"] = friction
+    return rig.build(config, **kw)
+
+
+def ids(v):
+    return v[0] + "".join(f"-{k}={val}" for k, val in v[1])
+
+
+def test_configs_lists_the_seed_configurations():
+    c = rig.configs()
+    assert set(c) == {"bare", "assembled", "tire_only", "suspension_only"}
+    assert c["assembled"]["options"]["excitation"]["choices"] == ("stinger", "wire", "virtual")
+    assert c["assembled"]["options"]["stinger"]["choices"] == ("long", "short", "plastic")
+    assert c["suspension_only"]["options"]["support"]["choices"] == ("stinger", "spring", "overhead_wire", "dead_load")
+    assert c["assembled"]["options"]["spring_rate_n_per_m"]["bounds"] == (824.0, 1538.0)
+
+
+@pytest.mark.parametrize(
+    "config, options, message",
+    [
+        ("rolling_road", {}, "unknown configuration 'rolling_road'; valid: bare, assembled, tire_only, suspension_only"),
+        ("assembled", {"tyre": "soft"}, "assembled: unknown option 'tyre'; valid: excitation, stinger, tire, spring_rate_n_per_m, damper, bearings, friction"),
+        ("assembled", {"tire": "slick"}, "assembled: option tire='slick' is not one of 'stock', 'soft'"),
+        ("assembled", {"spring_rate_n_per_m": 2000.0}, "assembled: option spring_rate_n_per_m=2000.0 is outside [824.0, 1538.0]"),
+        ("tire_only", {"preload_n": -1.0}, "tire_only: option preload_n must be a non-negative number of N; got -1.0"),
+    ],
+)
+def test_bad_configuration_is_refused_by_name(config, options, message):
+    with pytest.raises(ConfigError) as info:
+        rig.build(config, **options)
+    assert str(info.value) == message
+
+
+@pytest.mark.parametrize("variant", VARIANTS, ids=ids)
+def test_every_configuration_settles_without_warnings(variant):
+    m = model(*variant)
+    d = settled_data(m)
+    for _ in range(int(0.2 / m.opt.timestep)):
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert np.abs(d.qvel).max() < 1e-3  # it stays put: a static equilibrium
+
+
+@pytest.mark.parametrize("variant", VARIANTS, ids=ids)
+def test_every_linearisation_is_stable(variant):
+    m = model(*variant, friction=False)
+    lam = np.linalg.eigvals(linearize(m).A).astype(complex)
+    growth = np.log(lam).real.max() / m.opt.timestep
+    assert growth < 0.01  # nothing grows faster than e-fold in 100 s (a free wheel is neutral)
+
+
+def test_linearising_a_frictional_model_is_refused():
+    with pytest.raises(ValueError) as info:
+        linearize(model("assembled"))
+    assert str(info.value).startswith("the model has bearing friction")
+
+
+def test_closed_loops_are_springs_and_out_of_band():
+    """No equality constraints (their stiffness would depend on the attached mass, and a
+    prototype's connect constraints put spurious modes at 4-15 Hz). Making the upper ball
+    joint's springs ten times stiffer moves no peak below 40 Hz by more than 1 %: there they act
+    as a ball joint. Their compliance (with the tie rod's) does set the ~50 Hz hub mode, one of
+    the arm and hub modes the calibration tunes."""
+    m = model("assembled", (("excitation", "virtual"),), friction=False)
+    assert m.neq == 0
+    f = np.arange(1.0, 60.0, 0.05)
+    base = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance")
+    stiff = m.__copy__()
+    for name in [f"corner/ubj_{a}{t}" for a in "xyz" for t in "pn"]:
+        stiff.tendon_stiffness[mujoco.mj_name2id(stiff, mujoco.mjtObj.mjOBJ_TENDON, name)] *= 10
+    other = rig.linear_frf(stiff, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance", data=rig.settle(stiff))
+    p0 = peak_frequencies(f, base.response("hub:z", "hub:z"), f_max=40.0)
+    p1 = peak_frequencies(f, other.response("hub:z", "hub:z"), f_max=40.0)
+    assert len(p0) == len(p1) >= 2
+    np.testing.assert_allclose(p1, p0, rtol=0.01)
+
+
+def test_press_test_follows_eq141_within_3_percent():
+    force, deflection_mm = press_test("stock")
+    assert force[0] < 3 and force[-1] > 60  # spans 0-62 N
+    np.testing.assert_allclose(force, eq141_force_n(deflection_mm), rtol=0.03)
+
+
+def test_soft_tire_is_softer_in_the_press():
+    f_stock, d_stock = press_test("stock", loads_n=(10, 30))
+    f_soft, d_soft = press_test("soft", loads_n=(10, 30))
+    assert np.all(d_soft > d_stock * 1.1)
+
+
+def test_bearing_friction_is_mu_times_the_settled_normal_load():
+    for bearings in (1, 2):
+        m = model("assembled", (("bearings", bearings),))
+        dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+        normal = bearing_normal_load(m, settled_data(m), load_calibration()["bearing"]["length_m"])
+        assert normal > 20.0  # the tire load acts 0.2 m from the rail: a large tilting moment
+        assert m.dof_frictionloss[dof] == pytest.approx(BEARING_MU[bearings] * normal, rel=1e-9)
+
+
+def test_substructures_add_up_on_the_full_hub_interface():
+    """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
+    give the assembled car (linearised, exact data). Measured: 1e-3 to 5e-3 of each entry's
+    peak over 2-60 Hz; an interface that misses a DOF (here: z only) is off by far more."""
+    f = np.linspace(2.0, 60.0, 233)
+    A = model("assembled", (("excitation", "virtual"),), friction=False)
+    T = model("tire_only", (("excitation", "virtual"),))
+    S = model("suspension_only", (("support", "dead_load"),), friction=False)
+    outs = HUB + ["sprung:z"]
+    YA = rig.linear_frf(A, inputs=HUB, outputs=outs, frequency_hz=f)
+    YT = rig.linear_frf(T, inputs=HUB, outputs=HUB, frequency_hz=f)
+    YS = rig.linear_frf(S, inputs=HUB, outputs=outs, frequency_hz=f)
+    coupled = fbs.couple(YT, YS, interface=HUB).select(YA.outputs, YA.inputs)
+    err = np.abs(coupled.H - YA.H).max(axis=0) / np.abs(YA.H).max(axis=0)
+    assert err.max() < 1e-2
+    assert err[2, 2] < 3e-3  # hub z
+    z_only = fbs.couple(YT.select(["hub:z"], ["hub:z"]), YS.select(None, ["hub:z"]).select(["hub:z", "sprung:z"], None), interface=["hub:z"])
+    z_err = np.abs(z_only.response("hub:z", "hub:z") - YA.response("hub:z", "hub:z")).max() / np.abs(YA.response("hub:z", "hub:z")).max()
+    assert z_err > 10 * err[2, 2]
+
+
+def test_halving_the_timestep_moves_no_in_band_peak_more_than_0p2_percent():
+    m = model("assembled", (("excitation", "virtual"),), friction=False)
+    f = np.arange(1.0, 60.0, 0.02)
+    base = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z", "sprung:z"], frequency_hz=f, quantity="accelerance")
+    half = m.__copy__()
+    half.opt.timestep = m.opt.timestep / 2
+    d = mujoco.MjData(half)
+    d.qpos[:] = settled_data(m).qpos
+    fine = rig.linear_frf(half, inputs=["hub:z"], outputs=["hub:z", "sprung:z"], frequency_hz=f, quantity="accelerance", data=d)
+    for out in ("hub:z", "sprung:z"):
+        p0 = peak_frequencies(f, base.response(out, "hub:z"))
+        p1 = peak_frequencies(f, fine.response(out, "hub:z"))
+        assert len(p0) == len(p1) >= 1
+        np.testing.assert_allclose(p1, p0, rtol=0.002)
+
+
+def test_unknown_labels_name_the_valid_ones():
+    m = model("assembled", (("excitation", "virtual"),), friction=False)
+    with pytest.raises(LabelError) as info:
+        rig.linear_frf(m, inputs=["hub:z"], outputs=["axle:z"], frequency_hz=[10.0])
+    assert str(info.value).startswith("output label 'axle:z': no sensor pos:axle; points: hub, lca_chassis_back")
+    with pytest.raises(LabelError) as info:
+        rig.linear_frf(m, inputs=["shaker"], outputs=["hub:z"], frequency_hz=[10.0])
+    assert str(info.value) == (
+        "input label 'shaker' has no actuator in this configuration; inputs: hub:rx, hub:ry, hub:rz, hub:x, hub:y, hub:z"
+    )
