@@ -202,6 +202,10 @@ def _add_spatial(spec, name, sites, *, stiffness, damping=0.0, springlength=None
     return t
 
 
+#: Coil-over length change per unit of hub travel relative to the sprung mass, at the design
+#: pose: 0.824, measured from the linearised assembled car (d len:coilover / d(hub z - sprung z)).
+MOTION_RATIO = 0.824
+
 #: Stiffness-proportional damping (s) added to every compliant arm joint (zeta = beta w / 2:
 #: 0.5 % at 15 Hz). Zero: extra damping made the fast arm-hub modes less stable, not more.
 ARM_BETA_S = 0.0
@@ -239,12 +243,19 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
         k = (2 * math.pi * p["frequency_hz"]) ** 2 * I
         j.stiffness = [k, 0.0, 0.0]
         j.damping = [2 * p["damping_ratio"] * math.sqrt(k * I) + ARM_BETA_S * k, 0.0, 0.0]
+    joints = calib.get("corner", {})
+    if "ubj_stiffness_n_per_m" in joints:  # per axis, shared by each opposed pair
+        for a in "xyz":
+            for t in "pn":
+                corner.tendon(f"ubj_{a}{t}").stiffness = [0.5 * joints["ubj_stiffness_n_per_m"], 0.0, 0.0]
+    if "tierod_stiffness_n_per_m" in joints:
+        corner.tendon("tierod").stiffness = [joints["tierod_stiffness_n_per_m"], 0.0, 0.0]
     coil = corner.tendon("coilover")
     coil.stiffness = [options["spring_rate_n_per_m"], 0.0, 0.0]
     # Damping at the shock: "normal" reproduces the seed's c_s = 17.6 N s/m at the wheel
-    # (Table 4) through the motion ratio (~0.72 here, so 17.6 / 0.72^2 at the shock);
-    # "emptied" leaves seal friction only, taken as 2 % of that.
-    c_normal = 17.6 / 0.72**2
+    # (Table 4) through the motion ratio (17.6 / MR^2 at the shock); "emptied" leaves seal
+    # friction only, taken as 2 % of that.
+    c_normal = 17.6 / MOTION_RATIO**2
     coil.damping = [c_normal if options["damper"] == "normal" else 0.02 * c_normal, 0.0, 0.0]
     # Free length: the design-pose length plus the static compression for the sprung load
     # (refined by the settle loop in build()).
@@ -891,7 +902,7 @@ def _knobs(m: mujoco.MjModel, targets: dict) -> list[_Knob]:
         knob = targets["plate_knob"]
         if knob == "coilover":
             t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
-            g = lambda: float(m.tendon_lengthspring[t, 0])  # noqa: E731
+            g = lambda: float(m.tendon_lengthspring[t, 0])  # noqa: E731  (plate rises ~1/MR per m)
 
             def s_(v, t=t):
                 m.tendon_lengthspring[t, :] = v
