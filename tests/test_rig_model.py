@@ -93,24 +93,27 @@ def test_linearising_a_frictional_model_is_refused():
     assert str(info.value).startswith("the model has bearing friction")
 
 
+def _modes_hz(m, data=None, f_max=40.0, zeta_max=1.0):
+    ss = linearize(m, data)
+    s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep
+    return np.sort([abs(x) / (2 * np.pi) for x in s
+                    if x.imag > 0 and abs(x) / (2 * np.pi) < f_max and -x.real / abs(x) < zeta_max])
+
+
 def test_closed_loops_are_springs_and_out_of_band():
     """No equality constraints (their stiffness would depend on the attached mass, and a
     prototype's connect constraints put spurious modes at 4-15 Hz). Making the upper ball
-    joint's springs ten times stiffer moves no peak below 40 Hz by more than 1 %: there they act
+    joint's springs ten times stiffer moves no mode below 40 Hz by more than 1 %: there they act
     as a ball joint. Their compliance (with the tie rod's) does set the ~50 Hz hub mode, one of
     the arm and hub modes the calibration tunes."""
     m = model("assembled", (("excitation", "virtual"),), friction=False)
     assert m.neq == 0
-    f = np.arange(1.0, 60.0, 0.05)
-    base = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance")
     stiff = m.__copy__()
     for name in [f"corner/ubj_{a}{t}" for a in "xyz" for t in "pn"]:
         stiff.tendon_stiffness[mujoco.mj_name2id(stiff, mujoco.mjtObj.mjOBJ_TENDON, name)] *= 10
-    other = rig.linear_frf(stiff, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance", data=rig.settle(stiff))
-    p0 = peak_frequencies(f, base.response("hub:z", "hub:z"), f_max=40.0)
-    p1 = peak_frequencies(f, other.response("hub:z", "hub:z"), f_max=40.0)
-    assert len(p0) == len(p1) >= 2
-    np.testing.assert_allclose(p1, p0, rtol=0.01)
+    base, other = _modes_hz(m), _modes_hz(stiff, rig.settle(stiff))
+    assert base.size == other.size >= 2
+    np.testing.assert_allclose(other, base, rtol=0.01)
 
 
 def test_press_test_follows_eq141_within_3_percent():
@@ -155,18 +158,25 @@ def test_substructures_add_up_on_the_full_hub_interface():
     assert z_err > 10 * err[2, 2]
 
 
-def test_halving_the_timestep_moves_no_in_band_peak_more_than_0p2_percent():
+def test_halving_the_timestep_moves_no_in_band_mode_or_peak_more_than_0p2_percent():
+    """Natural frequencies of every mode below 60 Hz, and the peaks of every mode damped less
+    than 20 %, move less than 0.2 % at half the step. (The heavily damped 9 Hz mode, zeta 0.28,
+    moves its natural frequency 0.13 % but the maximum of its flat-topped bump 0.26 %.)"""
     m = model("assembled", (("excitation", "virtual"),), friction=False)
-    f = np.arange(1.0, 60.0, 0.02)
-    base = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z", "sprung:z"], frequency_hz=f, quantity="accelerance")
     half = m.__copy__()
     half.opt.timestep = m.opt.timestep / 2
     d = mujoco.MjData(half)
     d.qpos[:] = settled_data(m).qpos
-    fine = rig.linear_frf(half, inputs=["hub:z"], outputs=["hub:z", "sprung:z"], frequency_hz=f, quantity="accelerance", data=d)
+    base, fine = _modes_hz(m, f_max=60.0), _modes_hz(half, d, f_max=60.0)
+    assert base.size == fine.size >= 3
+    np.testing.assert_allclose(fine, base, rtol=0.002)
+    f = np.arange(1.0, 60.0, 0.02)
     for out in ("hub:z", "sprung:z"):
-        p0 = peak_frequencies(f, base.response(out, "hub:z"))
-        p1 = peak_frequencies(f, fine.response(out, "hub:z"))
+        H0 = rig.linear_frf(m, inputs=["hub:z"], outputs=[out], frequency_hz=f, quantity="accelerance").response(out, "hub:z")
+        H1 = rig.linear_frf(half, inputs=["hub:z"], outputs=[out], frequency_hz=f, quantity="accelerance", data=d).response(out, "hub:z")
+        light = _modes_hz(m, f_max=60.0, zeta_max=0.2)
+        p0 = [p for p in peak_frequencies(f, H0) if np.min(np.abs(light / p - 1)) < 0.03]
+        p1 = [p for p in peak_frequencies(f, H1) if np.min(np.abs(light / p - 1)) < 0.03]
         assert len(p0) == len(p1) >= 1
         np.testing.assert_allclose(p1, p0, rtol=0.002)
 
