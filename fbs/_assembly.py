@@ -94,26 +94,24 @@ def interface_matrix(blocks, signs, comp: Sequence[Pair], equil: Sequence[Pair])
     return times_signed_transpose(blocks, signs, plus, equil) - times_signed_transpose(blocks, signs, minus, equil)
 
 
+def _interface_terms(plan: Plan):
+    """``G = B_C Y B_E^T``, ``(Y B_E^T)[rows]`` and ``(B_C Y)[:, cols]`` of a plan."""
+    blocks, signs = plan.blocks, plan.signs
+    G = interface_matrix(blocks, signs, plan.comp, plan.equil)
+    Y_BEt = times_signed_transpose(blocks, signs, plan.rows, plan.equil)  # (n_freq, n_rows, N_E)
+    plus = [p for p, _ in plan.comp]
+    minus = [m for _, m in plan.comp]
+    BC_Y = gather(blocks, signs, plus, plan.cols) - gather(blocks, signs, minus, plan.cols)
+    return G, Y_BEt, BC_Y
+
+
 def dual_assembly(
-    blocks: Sequence[np.ndarray],
-    signs: Sequence[float],
-    comp: Sequence[Pair],
-    equil: Sequence[Pair],
-    keep_rows: Sequence[Address],
-    keep_cols: Sequence[Address],
-    *,
-    rcond: float | None,
-    rank: int | None,
-    diagnostics: bool,
+    plan: Plan, *, rcond: float | None, rank: int | None, diagnostics: bool
 ) -> tuple[np.ndarray, Diagnostics | None]:
-    """The ``keep_rows x keep_cols`` block of ``Y - Y B_E^T (B_C Y B_E^T)^+ B_C Y``."""
-    G = interface_matrix(blocks, signs, comp, equil)
-    Y_BEt = times_signed_transpose(blocks, signs, keep_rows, equil)  # (n_freq, n_rows, N_E)
-    plus = [p for p, _ in comp]
-    minus = [m for _, m in comp]
-    BC_Y = gather(blocks, signs, plus, keep_cols) - gather(blocks, signs, minus, keep_cols)
+    """The ``plan.rows x plan.cols`` block of ``Y - Y B_E^T (B_C Y B_E^T)^+ B_C Y``."""
+    G, Y_BEt, BC_Y = _interface_terms(plan)
     lam, info = solve_interface(G, BC_Y, rcond=rcond, rank=rank, diagnostics=diagnostics)
-    return gather(blocks, signs, keep_rows, keep_cols) - Y_BEt @ lam, info
+    return gather(plan.blocks, plan.signs, plan.rows, plan.cols) - Y_BEt @ lam, info
 
 
 def signed_boolean(pairs: Sequence[Pair], sizes: Sequence[int]) -> np.ndarray:
@@ -126,30 +124,21 @@ def signed_boolean(pairs: Sequence[Pair], sizes: Sequence[int]) -> np.ndarray:
     return B
 
 
-def dual_sensitivity(
-    blocks: Sequence[np.ndarray],
-    signs: Sequence[float],
-    comp: Sequence[Pair],
-    equil: Sequence[Pair],
-    keep_rows: Sequence[Address],
-    keep_cols: Sequence[Address],
-    *,
-    rcond: float | None,
-    rank: int | None,
-) -> tuple[np.ndarray, np.ndarray]:
+def dual_sensitivity(plan: Plan, *, rcond: float | None, rank: int | None) -> tuple[np.ndarray, np.ndarray]:
     """First-order sensitivity of `dual_assembly`: ``dY_kept = L dY R`` (Voormeeren).
 
     ``d(Y - Y B_E^T G^-1 B_C Y) = (I - Y B_E^T G^-1 B_C) dY (I - B_E^T G^-1 B_C Y)`` with
-    ``G = B_C Y B_E^T``. Returns ``L[keep_rows]`` (n_freq, n_rows, sum n_out) and
-    ``R[:, keep_cols]`` (n_freq, sum n_in, n_cols); ``dY`` is the block-diagonal perturbation.
+    ``G = B_C Y B_E^T``. Returns ``L[rows]`` (n_freq, n_rows, sum n_out) and
+    ``R[:, cols]`` (n_freq, sum n_in, n_cols); ``dY`` is the block-diagonal perturbation.
     """
     from .linalg import truncated_pinv, DEFAULT_RCOND
 
-    n_out = [b.shape[1] for b in blocks]
-    n_in = [b.shape[2] for b in blocks]
-    BC = signed_boolean(comp, n_out)
-    BE = signed_boolean(equil, n_in)
-    G = interface_matrix(blocks, signs, comp, equil)
+    n_out = [b.shape[1] for b in plan.blocks]
+    n_in = [b.shape[2] for b in plan.blocks]
+    BC = signed_boolean(plan.comp, n_out)
+    BE = signed_boolean(plan.equil, n_in)
+    G, Y_BEt, BC_Y = _interface_terms(plan)
+    keep_rows, keep_cols = plan.rows, plan.cols
     if rcond is None and rank is None:
         G_inv = np.linalg.inv(G)
     else:
@@ -158,10 +147,6 @@ def dual_sensitivity(
     in_off = np.concatenate([[0], np.cumsum(n_in)])
     row_idx = [int(out_off[b] + i) for b, i in keep_rows]
     col_idx = [int(in_off[b] + j) for b, j in keep_cols]
-    Y_BEt = times_signed_transpose(blocks, signs, keep_rows, equil)
-    plus = [p for p, _ in comp]
-    minus = [m for _, m in comp]
-    BC_Y = gather(blocks, signs, plus, keep_cols) - gather(blocks, signs, minus, keep_cols)
     L = np.zeros((G.shape[0], len(row_idx), int(out_off[-1])), dtype=complex)
     L[:, np.arange(len(row_idx)), row_idx] = 1.0
     L -= Y_BEt @ G_inv @ BC

@@ -8,7 +8,7 @@ import numpy as np
 
 from ._assembly import Pair, Plan, dual_assembly
 from .errors import FBSError, LabelError
-from .frf import FRF
+from .frf import FRF, check_labels
 from .linalg import DEFAULT_RCOND, Diagnostics
 
 __all__ = ["couple"]
@@ -28,15 +28,8 @@ def check_frfs(frfs: Sequence[FRF], names: Sequence[str]) -> None:
 
 
 def check_label_list(name: str, labels: Sequence[str]) -> tuple[str, ...]:
-    if isinstance(labels, str):
-        raise LabelError(f"{name} must be a sequence of labels, got the string {labels!r}")
-    out = tuple(labels)
-    seen: set[str] = set()
-    for label in out:
-        if label in seen:
-            raise LabelError(f"{name} has duplicate label {label!r}")
-        seen.add(label)
-    return out
+    """Unique labels (see `fbs.frf.check_labels`)."""
+    return check_labels(name, labels)
 
 
 def couple(
@@ -71,10 +64,7 @@ def couple(
         DOFs taken from the first FRF that holds them (all copies agree after coupling).
     """
     plan = couple_plan(frfs, interface)
-    H, info = dual_assembly(
-        plan.blocks, plan.signs, plan.comp, plan.equil, plan.rows, plan.cols,
-        rcond=rcond, rank=rank, diagnostics=return_diagnostics,
-    )
+    H, info = dual_assembly(plan, rcond=rcond, rank=rank, diagnostics=return_diagnostics)
     result = FRF(frfs[0].frequency_hz, H, plan.outputs, plan.inputs, frfs[0].quantity)
     return (result, info) if return_diagnostics else result
 

@@ -106,10 +106,7 @@ def decouple(
         plan = dual_plan(assembled, residual, interface=interface, extended=extended,
                          compatibility=compatibility, equilibrium=equilibrium)
         if method == "dual":
-            H, info = dual_assembly(
-                plan.blocks, plan.signs, plan.comp, plan.equil, plan.rows, plan.cols,
-                rcond=rcond, rank=rank, diagnostics=return_diagnostics,
-            )
+            H, info = dual_assembly(plan, rcond=rcond, rank=rank, diagnostics=return_diagnostics)
         else:
             comp = [assembled.outputs[i] for (_, i), _ in plan.comp]
             H, info = _hybrid(assembled, residual, comp, plan.equil, a_outputs, a_inputs, rcond, rank, return_diagnostics)

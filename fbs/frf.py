@@ -31,7 +31,8 @@ UNITS = {"receptance": "m/N", "mobility": "m/(N s)", "accelerance": "m/(N s^2)"}
 _ORDER = {"receptance": 0, "mobility": 1, "accelerance": 2}
 
 
-def _labels(name: str, labels: Iterable[str]) -> tuple[str, ...]:
+def check_labels(name: str, labels: Iterable[str]) -> tuple[str, ...]:
+    """``labels`` as a tuple of unique non-empty strings; `LabelError` naming ``name`` otherwise."""
     if isinstance(labels, str):
         raise LabelError(f"{name} must be a sequence of labels, got the string {labels!r}")
     out = tuple(labels)
@@ -98,8 +99,8 @@ class FRF:
                 f"frequency_hz must be strictly increasing; line {k} ({f[k]} Hz) "
                 f"follows {f[k - 1]} Hz"
             )
-        outputs_t = _labels("outputs", outputs)
-        inputs_t = _labels("inputs", inputs)
+        outputs_t = check_labels("outputs", outputs)
+        inputs_t = check_labels("inputs", inputs)
         h = np.array(H, dtype=complex)
         expected = (f.size, len(outputs_t), len(inputs_t))
         if h.shape != expected:
@@ -166,8 +167,8 @@ class FRF:
 
     def select(self, outputs: Sequence[str] | None = None, inputs: Sequence[str] | None = None) -> "FRF":
         """The sub-matrix on ``outputs`` x ``inputs`` (None keeps all), in the order given."""
-        outs = self.outputs if outputs is None else _labels("outputs", outputs)
-        ins = self.inputs if inputs is None else _labels("inputs", inputs)
+        outs = self.outputs if outputs is None else check_labels("outputs", outputs)
+        ins = self.inputs if inputs is None else check_labels("inputs", inputs)
         rows = self.output_index(outs)
         cols = self.input_index(ins)
         return FRF(self.frequency_hz, self.H[:, rows][:, :, cols], outs, ins, self.quantity)

@@ -111,9 +111,7 @@ def _moments(noise, frf: FRF, name: str) -> FRFUncertainty:
 
 
 def _propagate(plan: Plan, moments: Sequence[FRFUncertainty], rcond, rank) -> FRFUncertainty:
-    L, R = dual_sensitivity(
-        plan.blocks, plan.signs, plan.comp, plan.equil, plan.rows, plan.cols, rcond=rcond, rank=rank
-    )
+    L, R = dual_sensitivity(plan, rcond=rcond, rank=rank)
     n_freq = plan.blocks[0].shape[0]
     n_out = sum(b.shape[1] for b in plan.blocks)
     n_in = sum(b.shape[2] for b in plan.blocks)
@@ -142,8 +140,7 @@ def couple_with_uncertainty(
     if len(noises) != len(frfs):
         raise FBSError(f"noises must have one entry per FRF ({len(frfs)}); got {len(noises)}")
     plan = couple_plan(frfs, interface)
-    H, _ = dual_assembly(plan.blocks, plan.signs, plan.comp, plan.equil, plan.rows, plan.cols,
-                         rcond=rcond, rank=rank, diagnostics=False)
+    H, _ = dual_assembly(plan, rcond=rcond, rank=rank, diagnostics=False)
     moments = [_moments(n, f, f"noises[{k}]") for k, (n, f) in enumerate(zip(noises, frfs))]
     frf = FRF(frfs[0].frequency_hz, H, plan.outputs, plan.inputs, frfs[0].quantity)
     return frf, _propagate(plan, moments, rcond, rank)
@@ -165,8 +162,7 @@ def decouple_with_uncertainty(
     """Dual direct decoupling (`fbs.decouple`, ``method="dual"``) plus its first-order uncertainty."""
     plan = dual_plan(assembled, residual, interface=interface, extended=extended,
                      compatibility=compatibility, equilibrium=equilibrium)
-    H, _ = dual_assembly(plan.blocks, plan.signs, plan.comp, plan.equil, plan.rows, plan.cols,
-                         rcond=rcond, rank=rank, diagnostics=False)
+    H, _ = dual_assembly(plan, rcond=rcond, rank=rank, diagnostics=False)
     moments = [_moments(assembled_noise, assembled, "assembled_noise"),
                _moments(residual_noise, residual, "residual_noise")]
     frf = FRF(assembled.frequency_hz, H, plan.outputs, plan.inputs, assembled.quantity)
