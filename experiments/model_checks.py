@@ -1,0 +1,48 @@
+"""Checks of the MuJoCo twin against itself, printed (issue 3): substructure additivity on the
+full hub interface, linearised modes of the assembled car, and the press test.
+
+    python experiments/model_checks.py
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+import fbs
+import rig
+from rig.press import eq141_force_n, press_test
+
+HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]
+
+
+def main() -> int:
+    f = np.linspace(2.0, 60.0, 581)
+    A = rig.build("assembled", excitation="virtual", friction=False)
+    T = rig.build("tire_only", excitation="virtual")
+    S = rig.build("suspension_only", support="dead_load", friction=False)
+    outs = HUB + ["sprung:z"]
+    YA = rig.linear_frf(A, inputs=HUB, outputs=outs, frequency_hz=f)
+    YT = rig.linear_frf(T, inputs=HUB, outputs=HUB, frequency_hz=f)
+    YS = rig.linear_frf(S, inputs=HUB, outputs=outs, frequency_hz=f)
+    coupled = fbs.couple(YT, YS, interface=HUB).select(YA.outputs, YA.inputs)
+    err = np.abs(coupled.H - YA.H).max(axis=0) / np.abs(YA.H).max(axis=0)
+    print("additivity, tire alone + suspension alone vs assembled, max |error| / max |H| per entry, 2-60 Hz")
+    print("rows", outs, "columns", HUB)
+    for row, e in zip(outs, err):
+        print(f"  {row:9s}", " ".join(f"{v:.1e}" for v in e))
+    for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):
+        ss = rig.linearize(rig.build(config, friction=False, **kw))
+        s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep
+        modes = sorted((abs(x) / (2 * math.pi), -x.real / abs(x)) for x in s if x.imag > 0 and abs(x) / (2 * math.pi) < 80)
+        print(f"modes below 80 Hz, {config} {kw}: " + ", ".join(f"{fr:.1f} Hz (zeta {z:.3f})" for fr, z in modes))
+    force, deflection = press_test("stock")
+    print("press test: max |F / Eq141 - 1| =", f"{np.max(np.abs(force / eq141_force_n(deflection) - 1)):.4f}",
+          "over", f"{force[0]:.1f}-{force[-1]:.1f} N")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
