@@ -38,6 +38,14 @@ def main() -> int:
         s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep
         modes = sorted((abs(x) / (2 * math.pi), -x.real / abs(x)) for x in s if x.imag > 0 and abs(x) / (2 * math.pi) < 80)
         print(f"modes below 80 Hz, {config} {kw}: " + ", ".join(f"{fr:.1f} Hz (zeta {z:.3f})" for fr, z in modes))
+    from rig.assembly import bearing_normal_load, load_calibration, settled_data
+    import mujoco
+
+    for bearings in (1, 2):
+        m = rig.build("assembled", bearings=bearings)
+        dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+        normal = bearing_normal_load(m, settled_data(m), load_calibration()["bearing"]["length_m"])
+        print(f"bearing, {bearings} bearing(s): normal load {normal:.1f} N, friction {m.dof_frictionloss[dof]:.3f} N")
     force, deflection = press_test("stock")
     print("press test: max |F / Eq141 - 1| =", f"{np.max(np.abs(force / eq141_force_n(deflection) - 1)):.4f}",
           "over", f"{force[0]:.1f}-{force[-1]:.1f} N")
