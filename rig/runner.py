@@ -1,0 +1,92 @@
+"""Shaker tests in the time domain: MuJoCo simulates each line from the settled state.
+
+`stepped_sine` runs every line of a `SteppedSine` as an independent trajectory with
+`mujoco.rollout` (lines of similar length in one batch, several threads), then demodulates
+force and responses over the whole-period measurement window. Force and responses are read at
+the same steps. The force here is the commanded ideal-actuator force (``input="hub:z"``), which
+equals the force into the structure; shaker tests through a stinger or wire come with the load
+cell readout (issue 4).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+import fbs
+
+from .assembly import settled_data
+from .excitation import SteppedSine
+from .frf import demodulate
+from .linear import _input_weights, _output_rows
+
+__all__ = ["stepped_sine", "DivergenceError"]
+
+
+class DivergenceError(RuntimeError):
+    """The simulation produced non-finite values (names the configuration time and line)."""
+
+
+def _initial_state(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return state
+
+
+def stepped_sine(
+    model: mujoco.MjModel,
+    excitation: SteppedSine,
+    *,
+    input: str,
+    outputs: Sequence[str],
+    quantity: str = "receptance",
+    nthread: int | None = None,
+    batch: int = 16,
+) -> fbs.FRF:
+    """Stepped-sine FRF of ``outputs`` to the ideal actuator ``input`` (labels as `rig.linear_frf`).
+
+    Deterministic: the same model and excitation give the same FRF bit for bit.
+    """
+    d0 = settled_data(model)
+    weights = _input_weights(model, d0, input)
+    maps = [_output_rows(model, d0, label) for label in outputs]
+    rows = np.concatenate([r for r, _ in maps])
+    y0 = np.array(d0.sensordata[rows])
+    state0 = _initial_state(model, d0)
+    dt = model.opt.timestep
+    lines = excitation.frequency_hz
+    signals = [excitation.line(f, dt) for f in lines]
+    order = np.argsort([len(x) for x, _ in signals])
+    nthread = nthread or max(1, os.cpu_count() or 1)
+    datas = [mujoco.MjData(model) for _ in range(nthread)]
+    H = np.empty((lines.size, len(outputs), 1), dtype=complex)
+    for start in range(0, lines.size, batch):
+        group = order[start : start + batch]
+        n_step = max(len(signals[k][0]) for k in group)
+        control = np.zeros((group.size, n_step, model.nu))
+        for b, k in enumerate(group):
+            x = signals[k][0]
+            control[b, : x.size] = x[:, None] * weights[None, :]
+        _, sensordata = mujoco.rollout.rollout(model, datas, np.tile(state0, (group.size, 1)), control)
+        if not np.all(np.isfinite(sensordata)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(sensordata), axis=(1, 2)))[0])
+            raise DivergenceError(f"stepped sine diverged on the {lines[group[bad]]:g} Hz line")
+        for b, k in enumerate(group):
+            x, first = signals[k]
+            # rollout records, for step i, the sensors its forward pass computed: the state at
+            # t_i with the control of step i, the same pairing as the linearisation's
+            # y_k = C x_k + D u_k. Force and response are therefore taken at the same indices.
+            window = slice(first, x.size)
+            y = sensordata[b, window][:, rows] - y0
+            f_amp = demodulate(x[window], dt, lines[k])
+            Y = demodulate(y, dt, lines[k])
+            start_col = 0
+            for j, (r, M) in enumerate(maps):
+                H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
+                start_col += r.size
+    return fbs.FRF(lines, H, outputs, [input], "receptance").to(quantity)

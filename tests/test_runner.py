@@ -1,0 +1,22 @@
+"""Time-domain shaker tests against the linearised twin (issue 4, item 8, first part)."""
+
+import numpy as np
+
+import rig
+from rig.excitation import SteppedSine
+from rig.runner import stepped_sine
+
+OUTPUTS = ["hub:z", "sprung:z"]
+
+
+def test_stepped_sine_matches_the_linearised_frf_and_is_deterministic():
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    # 0.05 N keeps the tire on one segment of its piecewise-linear static curve: a linear test.
+    exc = SteppedSine(f_min=3.0, f_max=57.0, df=9.0, level_n=0.05, settle_cycles=30, settle_s=4.0, measure_cycles=10)
+    H = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance")
+    L = rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=exc.frequency_hz, quantity="accelerance")
+    ratio = H.H / L.H
+    assert np.abs(np.abs(ratio) - 1).max() < 0.005
+    assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
+    again = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance")
+    np.testing.assert_array_equal(again.H, H.H)
