@@ -20,11 +20,11 @@ import numpy as np
 import fbs
 
 from .assembly import settled_data
-from .excitation import SteppedSine
-from .frf import demodulate
+from .excitation import Multisine, SteppedSine
+from .frf import coherence, demodulate, h1, periodic_spectra
 from .linear import _input_weights, _output_rows
 
-__all__ = ["stepped_sine", "DivergenceError"]
+__all__ = ["stepped_sine", "multisine", "DivergenceError"]
 
 
 class DivergenceError(RuntimeError):
@@ -90,3 +90,46 @@ def stepped_sine(
                 H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
                 start_col += r.size
     return fbs.FRF(lines, H, outputs, [input], "receptance").to(quantity)
+
+
+def multisine(
+    model: mujoco.MjModel,
+    excitation: Multisine,
+    *,
+    input: str,
+    outputs: Sequence[str],
+    quantity: str = "receptance",
+    settle_periods: int = 2,
+    measure_periods: int = 2,
+) -> tuple[fbs.FRF, np.ndarray]:
+    """Periodic multisine FRF (H1 at the excited bins, leakage-free) and its coherence.
+
+    The first ``settle_periods`` periods let the transient from the settled state die out; the
+    next ``measure_periods`` are averaged. Returns ``(FRF, coherence (n_freq, n_out))``.
+    """
+    if settle_periods < 0 or measure_periods < 1:
+        raise ValueError(f"need settle_periods >= 0 and measure_periods >= 1; got {settle_periods}, {measure_periods}")
+    d0 = settled_data(model)
+    weights = _input_weights(model, d0, input)
+    maps = [_output_rows(model, d0, label) for label in outputs]
+    rows = np.concatenate([r for r, _ in maps])
+    y0 = np.array(d0.sensordata[rows])
+    dt = model.opt.timestep
+    period = excitation.period(dt)
+    n = period.size
+    force = np.tile(period, settle_periods + measure_periods)
+    control = force[None, :, None] * weights[None, None, :]
+    _, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
+    if not np.all(np.isfinite(sensordata)):
+        raise DivergenceError("multisine run diverged")
+    keep = slice(settle_periods * n, None)
+    raw = sensordata[0, keep][:, rows] - y0
+    # Project the sensor rows onto the DOFs (translations: one row; rotations: a quaternion map).
+    y = np.empty((raw.shape[0], len(outputs)))
+    start = 0
+    for j, (r, M) in enumerate(maps):
+        y[:, j] = raw[:, start : start + r.size] @ M[0]
+        start += r.size
+    s = periodic_spectra(force[keep], y, dt, period_samples=n).at(excitation.bins())
+    frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [input], "receptance").to(quantity)
+    return frf, coherence(s)

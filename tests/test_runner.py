@@ -3,8 +3,8 @@
 import numpy as np
 
 import rig
-from rig.excitation import SteppedSine
-from rig.runner import stepped_sine
+from rig.excitation import Multisine, SteppedSine
+from rig.runner import multisine, stepped_sine
 
 OUTPUTS = ["hub:z", "sprung:z"]
 
@@ -20,3 +20,14 @@ def test_stepped_sine_matches_the_linearised_frf_and_is_deterministic():
     assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
     again = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance")
     np.testing.assert_array_equal(again.H, H.H)
+
+
+def test_multisine_matches_the_linearised_frf_with_unit_coherence():
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    exc = Multisine(f_min=1.0, f_max=60.0, resolution_hz=0.5, level_n=0.05, seed=1)
+    H, coh = multisine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance", settle_periods=3)
+    L = rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=H.frequency_hz, quantity="accelerance")
+    ratio = H.H / L.H
+    assert np.abs(np.abs(ratio) - 1).max() < 0.005
+    assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
+    assert coh.min() > 1 - 1e-9  # no noise
