@@ -30,7 +30,7 @@ import fbs
 
 from .assembly import settled_data
 
-__all__ = ["StateSpace", "linearize", "linear_frf", "transfer", "LabelError"]
+__all__ = ["StateSpace", "linearize", "linear_frf", "measured_frf", "transfer", "LabelError"]
 
 TRANSLATIONS = ("x", "y", "z")
 ROTATIONS = ("rx", "ry", "rz")
@@ -208,3 +208,52 @@ def linear_frf(
         H[:, k, :] = (M @ raw[:, start : start + r.size, :])[:, 0, :]
         start += r.size
     return fbs.FRF(f, H, outputs, inputs, "receptance").to(quantity)
+
+
+def load_cell_force_rows(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """Sensor rows and weights giving the load-cell force: the force in the stinger's axial
+    spring or in the wire, ``k (L - L0) + c dL/dt`` from its length and rate sensors
+    (positive when it pushes on the structure)."""
+    for element in ("stinger", "wire"):
+        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, element)
+        if t < 0:
+            continue
+        length = _find(model, mujoco.mjtObj.mjOBJ_SENSOR, f"len:{element}")
+        rate = _find(model, mujoco.mjtObj.mjOBJ_SENSOR, f"rate:{element}")
+        # Tendon force is -k dL - c dL/dt (positive pushes the ends apart, i.e. onto the
+        # structure for the stinger); the wire pulls, so its reading is the tension.
+        sign = -1.0 if element == "stinger" else 1.0
+        rows = np.array([model.sensor_adr[length], model.sensor_adr[rate]])
+        return rows, sign * np.array([model.tendon_stiffness[t], model.tendon_damping[t]])
+    raise LabelError("this configuration has no load cell (no stinger or wire)")
+
+
+def measured_frf(
+    model: mujoco.MjModel,
+    *,
+    outputs: Sequence[str],
+    frequency_hz: Sequence[float] | np.ndarray,
+    quantity: str = "accelerance",
+    data: mujoco.MjData | None = None,
+) -> fbs.FRF:
+    """What the rig measures, linearised: response per load-cell force, driving the shaker.
+
+    Each output's FRF to the shaker coil force divided by the load-cell force's FRF to it, as
+    an analyser computes response / force. The input label is ``"loadcell"``.
+    """
+    f = np.asarray(frequency_hz, float)
+    d = settled_data(model) if data is None else data
+    ss = linearize(model, d)
+    mujoco.mj_forward(model, d)
+    shaker = _actuator(model, "shaker", "shaker")
+    maps = [_output_rows(model, d, label) for label in outputs]
+    rows = np.concatenate([r for r, _ in maps])
+    lc_rows, lc_w = load_cell_force_rows(model)
+    raw = transfer(ss, f, np.concatenate([rows, lc_rows]), np.array([shaker]))
+    force = raw[:, rows.size :, 0] @ lc_w
+    H = np.empty((f.size, len(outputs), 1), dtype=complex)
+    start = 0
+    for k, (r, M) in enumerate(maps):
+        H[:, k, 0] = (M @ raw[:, start : start + r.size, :])[:, 0, 0] / force
+        start += r.size
+    return fbs.FRF(f, H, outputs, ["loadcell"], "receptance").to(quantity)

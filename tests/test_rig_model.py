@@ -191,3 +191,20 @@ def test_unknown_labels_name_the_valid_ones():
     assert str(info.value) == (
         "input label 'shaker' has no actuator in this configuration; inputs: hub:rx, hub:ry, hub:rz, hub:x, hub:y, hub:z"
     )
+
+
+def test_measured_frf_through_the_wire_is_the_structures_own():
+    """The load cell reads the force into the structure, so response / load-cell force of the
+    wire-driven tire alone is the tire's own FRF: it peaks where the ideal dead-load twin does
+    (the wire's axial stiffness and the shaker drop out)."""
+    f = np.arange(20.0, 70.0, 0.02)
+    wire = model("tire_only")
+    virtual = model("tire_only", (("excitation", "virtual"),))
+    from rig.linear import measured_frf
+
+    Hm = measured_frf(wire, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
+    Hv = rig.linear_frf(virtual, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance").response("hub:z", "hub:z")
+    pm, pv = peak_frequencies(f, Hm), peak_frequencies(f, Hv)
+    assert len(pm) == len(pv) == 1
+    assert pm[0] == pytest.approx(pv[0], rel=0.005)
+    assert pm[0] == pytest.approx(47.3, rel=0.01)
