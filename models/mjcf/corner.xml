@@ -32,10 +32,9 @@
       <!-- Lower A-arm. The pivot axis through the front and back pivots is pitched (anti-dive):
            the back pivot sits 6 mm lower. The arm flexes about the shock mount (§5.3.1, Fig 97):
            inner segment (pivots to shock mount) and outer segment (shock mount to ball joint)
-           are joined by a bend joint (about the pivot axis) and an in-plane bend joint (about
-           z, fore-aft compliance of the hub). No twist joint: the ball joint transmits no
-           moment, so arm twist would be a ~600 Hz local mode of the 70 g segment with no
-           in-band effect, and a numerical stiffness problem at the 0.25 ms step. -->
+           are joined by a bend joint (about the pivot axis), an in-plane bend joint (about z:
+           fore-aft compliance of the hub) and a twist joint (about the arm: through the C-hub
+           pin it tilts the hub carrier). -->
       <body name="lca_inner">
         <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9956 0 0.0933"/>
         <inertial pos="0.002 -0.108 0.050" mass="0.060" diaginertia="6.0e-5 2.5e-5 8.0e-5"/>
@@ -46,6 +45,7 @@
         <body name="lca_outer">
           <joint name="lca_bend" class="arm" pos="0.004 -0.066 0.055" axis="0.9956 0 0.0933"/>
           <joint name="lca_bend_inplane" class="arm" pos="0.004 -0.066 0.055" axis="0 0 1"/>
+          <joint name="lca_twist" class="arm" pos="0.004 -0.066 0.055" axis="-0.110 0.990 0.083"/>
           <!-- 0.040 kg of arm plus the shock's lower half (0.030 kg) at its mount. -->
           <inertial pos="0.007 -0.052 0.056" mass="0.070" diaginertia="1.6e-5 6.0e-6 1.8e-5"/>
           <geom class="arm" fromto="0.004 -0.066 0.055 0.000 -0.030 0.058"/>
@@ -58,7 +58,12 @@
           <body name="upright">
             <!-- Hub carrier with wheel bearings and steering arm; the wheel (tire file) spins on
                  it about Y at the hub centre. -->
-            <joint name="lbj" type="ball" pos="0.000 -0.030 0.058" damping="0.0002"/>
+            <!-- X-Maxx-style C-hub: the hub carrier hangs on a pin through the arm's end
+                 (parallel to the pivot axis) and steers about a kingpin through the lower and
+                 upper joints. The pin passes arm twist on to the hub (caster and wheel pitch),
+                 which is how the off-centre shock's twisting load rolls the tire (§5.3.1). -->
+            <joint name="lbj_pin" type="hinge" pos="0.000 -0.030 0.058" axis="0.9956 0 0.0933" damping="0.0002"/>
+            <joint name="kingpin" type="hinge" pos="0.000 -0.030 0.058" axis="-0.0607 -0.1518 0.9865" damping="0.0002"/>
             <inertial pos="0 -0.024 0.088" mass="0.333" diaginertia="2.2e-4 1.6e-4 1.4e-4"/>
             <geom type="capsule" fromto="0.000 -0.030 0.058 -0.004 -0.040 0.123" size="0.008" material="aluminium"/>
             <geom type="cylinder" fromto="0 -0.030 0.0885 0 -0.010 0.0885" size="0.016" material="aluminium"/>
