@@ -1,23 +1,213 @@
 """The `rig` command line.
 
-This release only reports its version; the shaker-test subcommands (`configs`, `run`,
-`linear`, `show`, `export`) come with the MJCF model and the test runner (issues 3 and 4).
+    rig configs
+    rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
+    rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine --f-min F --f-max F
+            --df F --level N --out FILE.h5
+    rig show FILE.h5
+
+Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
+actuator (the force into the structure is the commanded force); sweeps, random excitation,
+shaker-driven runs with the load-cell readout, rerun recordings, checkpoints and UFF export
+are not implemented yet and say so.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
+
+import numpy as np
 
 from . import __version__
+
+QUANTITIES = ("receptance", "mobility", "accelerance")
+
+
+class UsageError(Exception):
+    """Reported as one line, exit status 2."""
+
+
+def _value(text: str):
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _options(pairs) -> dict:
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--option expects key=value; got {pair!r}")
+        out[key] = _value(value)
+    return out
+
+
+def _axis(args) -> np.ndarray:
+    if args.df <= 0:
+        raise UsageError(f"--df must be positive; got {args.df}")
+    if args.f_min <= 0 or args.f_max <= args.f_min:
+        raise UsageError(f"need 0 < --f-min < --f-max; got {args.f_min}, {args.f_max}")
+    n = int(np.floor((args.f_max - args.f_min) / args.df + 1e-9)) + 1
+    return args.f_min + args.df * np.arange(n)
+
+
+def _build(config: str, options: dict):
+    from .assembly import ConfigError, build
+
+    try:
+        return build(config, **options)
+    except ConfigError as err:
+        raise UsageError(str(err)) from None
+
+
+def _outputs(model) -> list[str]:
+    from .linear import _points
+
+    points = _points(model)
+    return [f"{p}:z" for p in ("hub", "unsprung", "sprung") if p in points]
+
+
+def cmd_configs(args) -> int:
+    from .assembly import configs
+
+    for name, info in configs().items():
+        print(f"{name}: {info['description']}")
+        for key, opt in info["options"].items():
+            choices = f" one of {', '.join(map(str, opt['choices']))}" if opt["choices"] else ""
+            bounds = f" in [{opt['bounds'][0]}, {opt['bounds'][1]}]" if opt["bounds"] else ""
+            print(f"    {key} = {opt['default']}{choices}{bounds}  {opt['help']}")
+    return 0
+
+
+def _save(path: Path, name: str, frf, coherence, parameters: dict) -> None:
+    from .store import StoredFRF, provenance, write_frfs
+
+    write_frfs(path, {name: StoredFRF(frf, coherence, provenance(parameters))})
+    print(f"wrote {path}")
+
+
+def cmd_linear(args) -> int:
+    from .linear import linear_frf, measured_frf
+
+    options = _options(args.option)
+    if "friction" not in options and args.config != "tire_only":
+        options["friction"] = False
+    f = _axis(args)
+    m = _build(args.config, options)
+    _check_nyquist(m, f)
+    outputs = _outputs(m)
+    has_shaker = any((m.actuator(i).name or "").endswith("shaker") for i in range(m.nu))
+    if has_shaker:
+        frf = measured_frf(m, outputs=outputs, frequency_hz=f, quantity=args.quantity)
+    else:
+        frf = linear_frf(m, inputs=["hub:z"], outputs=outputs, frequency_hz=f, quantity=args.quantity)
+    _save(args.out, args.config, frf, None, {"command": "linear", "config": args.config, "options": options})
+    return 0
+
+
+def _check_nyquist(m, f) -> None:
+    limit = 1.0 / (8.0 * m.opt.timestep)
+    if f.max() > limit:
+        raise UsageError(f"--f-max {f.max():g} Hz is above what the {m.opt.timestep * 1e3:g} ms timestep resolves ({limit:g} Hz)")
+
+
+def cmd_run(args) -> int:
+    from .excitation import ExcitationError, Multisine, SteppedSine
+    from .runner import multisine, stepped_sine
+
+    if args.level < 0:
+        raise UsageError(f"--level must be non-negative; got {args.level}")
+    if args.excitation in ("sweep", "random"):
+        raise UsageError(f"--excitation {args.excitation} is not implemented yet; use stepped-sine or multisine")
+    options = _options(args.option)
+    f = _axis(args)
+    m = _build(args.config, options)
+    _check_nyquist(m, f)
+    outputs = _outputs(m)
+    try:
+        if args.excitation == "stepped-sine":
+            exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
+            frf, coh = stepped_sine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity), None
+        else:
+            exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
+            frf, coh = multisine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity)
+            coh = coh[:, :, None]
+    except ExcitationError as err:
+        raise UsageError(str(err)) from None
+    _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
+                                            "excitation": args.excitation, "level_n": args.level})
+    return 0
+
+
+def cmd_show(args) -> int:
+    from fbs.peaks import find_peaks
+
+    from .report import Curve, bode_figure
+    from .store import StoreError, read_frfs
+
+    try:
+        groups = read_frfs(args.file)
+    except StoreError as err:
+        raise UsageError(str(err)) from None
+    curves = []
+    print(f"{'group':18s} {'output':12s} {'input':9s} peaks (Hz, dB)")
+    for name, item in groups.items():
+        frf = item.frf
+        for i, out in enumerate(frf.outputs):
+            for j, inp in enumerate(frf.inputs):
+                h = frf.H[:, i, j]
+                peaks = ", ".join(f"{p.frequency_hz:.2f} ({p.magnitude_db:.1f})" for p in find_peaks(frf.frequency_hz, h))
+                print(f"{name:18s} {out:12s} {inp:9s} {peaks or '-'}")
+                curves.append(Curve(frf.frequency_hz, h, f"{name} {out}/{inp}"))
+    png = Path(args.file).with_suffix(".png")
+    first = next(iter(groups.values())).frf
+    bode_figure(png, curves, title=str(Path(args.file).name), ylabel=first.quantity)
+    print(f"wrote {png}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="rig", description="Virtual shaker test rig.")
     parser.add_argument("--version", action="version", version=f"rig {__version__}")
-    parser.parse_args(argv)
-    print(f"rig {__version__}: no shaker-test subcommands yet (see README, 'Status').")
-    return 0
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("configs", help="list configurations and their options")
+
+    def common(p):
+        p.add_argument("config")
+        p.add_argument("--option", action="append", metavar="K=V", help="configuration option, repeatable")
+        p.add_argument("--f-min", type=float, default=1.0)
+        p.add_argument("--f-max", type=float, default=60.0)
+        p.add_argument("--df", type=float, default=0.1)
+        p.add_argument("--quantity", choices=QUANTITIES, default="accelerance")
+        p.add_argument("--out", type=Path, required=True)
+
+    common(sub.add_parser("linear", help="linearised FRF of a friction-free configuration"))
+    run = sub.add_parser("run", help="time-domain shaker test")
+    common(run)
+    run.add_argument("--excitation", choices=("stepped-sine", "sweep", "multisine", "random"), required=True)
+    run.add_argument("--level", type=float, default=0.1, help="force amplitude (stepped sine) or RMS (multisine), N")
+    show = sub.add_parser("show", help="table of peaks and a Bode PNG of an FRF file")
+    show.add_argument("file", type=Path)
+
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    commands = {"configs": cmd_configs, "linear": cmd_linear, "run": cmd_run, "show": cmd_show}
+    try:
+        return commands[args.command](args)
+    except UsageError as err:
+        print(f"rig: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

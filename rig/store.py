@@ -1,0 +1,148 @@
+"""FRF files (HDF5, h5py): one file per test or experiment, one group per configuration.
+
+Schema (``FORMAT = "virtual-shaker-rig/frf"``, ``VERSION = 1``)::
+
+    /                       attrs: format, version
+    /<group>/frequency_hz   (n_freq,) float64, Hz
+    /<group>/H              (n_freq, n_out, n_in) complex128
+    /<group>/coherence      (n_freq, n_out, n_in) float64, optional
+    /<group>/raw/<name>     optional time series (e.g. force, responses), attrs: timestep_s
+    /<group> attrs: outputs, inputs (JSON lists of DOF labels), quantity, units,
+                    provenance (JSON: parameters, MJCF hash, package version, git commit,
+                    mujoco version, seed, creation time)
+
+Files are written to a temporary name and renamed, so a crash never leaves half a file.
+Reading checks the format attribute and every group's datasets and shapes; a foreign or
+truncated file raises `StoreError` naming the file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import fbs
+
+__all__ = ["FORMAT", "VERSION", "StoreError", "StoredFRF", "write_frfs", "read_frfs", "provenance", "mjcf_hash"]
+
+FORMAT = "virtual-shaker-rig/frf"
+VERSION = 1
+REPO = Path(__file__).resolve().parent.parent
+
+
+class StoreError(ValueError):
+    """A file that is not a readable FRF file of this format."""
+
+
+@dataclass
+class StoredFRF:
+    frf: fbs.FRF
+    coherence: np.ndarray | None = None
+    provenance: dict = field(default_factory=dict)
+    raw: dict = field(default_factory=dict)  # name -> (samples, timestep_s)
+
+
+def mjcf_hash() -> str:
+    """SHA-256 over every MJCF file and the calibration, in path order."""
+    h = hashlib.sha256()
+    for path in sorted((REPO / "models").rglob("*")):
+        if path.is_file() and path.suffix in (".xml", ".json"):
+            h.update(str(path.relative_to(REPO)).encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance(parameters: dict, *, seed: int | None = None) -> dict:
+    """The provenance record stored with every group."""
+    import mujoco
+
+    from . import __version__
+
+    return {
+        "parameters": parameters,
+        "mjcf_sha256": mjcf_hash(),
+        "package_version": __version__,
+        "git_commit": _git_commit(),
+        "mujoco_version": mujoco.__version__,
+        "seed": seed,
+        "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
+
+
+def write_frfs(path: str | os.PathLike, groups: dict[str, StoredFRF]) -> Path:
+    """Write ``groups`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs["format"] = FORMAT
+            h5.attrs["version"] = VERSION
+            for name, item in groups.items():
+                g = h5.create_group(name)
+                frf = item.frf
+                g.create_dataset("frequency_hz", data=frf.frequency_hz)
+                g.create_dataset("H", data=frf.H)
+                if item.coherence is not None:
+                    g.create_dataset("coherence", data=np.asarray(item.coherence, float))
+                g.attrs["outputs"] = json.dumps(list(frf.outputs))
+                g.attrs["inputs"] = json.dumps(list(frf.inputs))
+                g.attrs["quantity"] = frf.quantity
+                g.attrs["units"] = fbs.UNITS[frf.quantity]
+                g.attrs["provenance"] = json.dumps(item.provenance, default=str)
+                for raw_name, (samples, timestep_s) in item.raw.items():
+                    ds = g.create_dataset(f"raw/{raw_name}", data=np.asarray(samples))
+                    ds.attrs["timestep_s"] = float(timestep_s)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_frfs(path: str | os.PathLike) -> dict[str, StoredFRF]:
+    """Read and validate an FRF file."""
+    path = Path(path)
+    if not path.is_file():
+        raise StoreError(f"{path}: no such file")
+    try:
+        h5 = h5py.File(path, "r")
+    except OSError as err:
+        raise StoreError(f"{path}: not an HDF5 file or truncated ({err.__class__.__name__})") from None
+    with h5:
+        if h5.attrs.get("format") != FORMAT:
+            raise StoreError(f"{path}: not a {FORMAT} file (format attribute {h5.attrs.get('format')!r})")
+        if int(h5.attrs.get("version", -1)) > VERSION:
+            raise StoreError(f"{path}: format version {h5.attrs['version']} is newer than {VERSION}")
+        out = {}
+        for name, g in h5.items():
+            try:
+                f = g["frequency_hz"][()]
+                H = g["H"][()]
+                frf = fbs.FRF(f, H, json.loads(g.attrs["outputs"]), json.loads(g.attrs["inputs"]), str(g.attrs["quantity"]))
+                coh = g["coherence"][()] if "coherence" in g else None
+                raw = {k: (v[()], float(v.attrs["timestep_s"])) for k, v in g["raw"].items()} if "raw" in g else {}
+                prov = json.loads(g.attrs.get("provenance", "{}"))
+            except (KeyError, ValueError, OSError) as err:
+                raise StoreError(f"{path}: group {name!r} is incomplete or malformed ({err})") from None
+            out[name] = StoredFRF(frf, coh, prov, raw)
+        return out

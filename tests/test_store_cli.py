@@ -1,0 +1,74 @@
+"""HDF5 FRF files and the `rig` command line."""
+
+import h5py
+import numpy as np
+import pytest
+
+import fbs
+from rig.cli import main
+from rig.store import StoreError, StoredFRF, provenance, read_frfs, write_frfs
+
+
+def frf():
+    f = np.linspace(1, 10, 5)
+    return fbs.FRF(f, (np.arange(20) + 1j).reshape(5, 2, 2), ["hub:z", "sprung:z"], ["hub:z", "hub:x"], "accelerance")
+
+
+def test_round_trip_keeps_everything(tmp_path):
+    path = tmp_path / "a.h5"
+    coh = np.full((5, 2, 2), 0.99)
+    raw = {"force": (np.arange(10.0), 0.00025)}
+    write_frfs(path, {"assembled": StoredFRF(frf(), coh, provenance({"x": 1}, seed=7), raw)})
+    back = read_frfs(path)["assembled"]
+    np.testing.assert_array_equal(back.frf.H, frf().H)
+    assert back.frf.outputs == ("hub:z", "sprung:z") and back.frf.quantity == "accelerance"
+    np.testing.assert_array_equal(back.coherence, coh)
+    assert back.provenance["seed"] == 7 and len(back.provenance["mjcf_sha256"]) == 64
+    np.testing.assert_array_equal(back.raw["force"][0], np.arange(10.0))
+    assert not any(p.name.endswith(".tmp") for p in tmp_path.iterdir())
+
+
+def test_foreign_truncated_and_missing_files_are_refused(tmp_path):
+    foreign = tmp_path / "foreign.h5"
+    with h5py.File(foreign, "w") as h5:
+        h5.attrs["format"] = "something-else"
+    with pytest.raises(StoreError) as info:
+        read_frfs(foreign)
+    assert str(info.value) == f"{foreign}: not a virtual-shaker-rig/frf file (format attribute 'something-else')"
+    good = tmp_path / "good.h5"
+    write_frfs(good, {"g": StoredFRF(frf())})
+    truncated = tmp_path / "truncated.h5"
+    truncated.write_bytes(good.read_bytes()[:600])
+    with pytest.raises(StoreError) as info:
+        read_frfs(truncated)
+    assert str(info.value).startswith(f"{truncated}: not an HDF5 file or truncated")
+    with pytest.raises(StoreError) as info:
+        read_frfs(tmp_path / "nope.h5")
+    assert str(info.value) == f"{tmp_path / 'nope.h5'}: no such file"
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["linear", "rolling_road", "--out", "x.h5"], "rig: unknown configuration 'rolling_road'; valid: bare, assembled, tire_only, suspension_only"),
+        (["run", "assembled", "--excitation", "stepped-sine", "--df", "0", "--out", "x.h5"], "rig: --df must be positive; got 0.0"),
+        (["run", "assembled", "--excitation", "stepped-sine", "--level", "-1", "--out", "x.h5"], "rig: --level must be non-negative; got -1.0"),
+        (["linear", "tire_only", "--f-max", "900", "--out", "x.h5"], "rig: --f-max 900 Hz is above what the 0.25 ms timestep resolves (500 Hz)"),
+        (["show", "missing.h5"], "rig: missing.h5: no such file"),
+        (["linear", "assembled", "--option", "tire", "--out", "x.h5"], "rig: --option expects key=value; got 'tire'"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == message + "\n"
+
+
+def test_linear_then_show(tmp_path, capsys):
+    out = tmp_path / "tire.h5"
+    assert main(["linear", "tire_only", "--option", "excitation=virtual", "--f-min", "30", "--f-max", "60", "--df", "0.1", "--out", str(out)]) == 0
+    assert main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "tire_only" in text and "47.3" in text  # the calibrated tire-alone peak
+    assert (tmp_path / "tire.png").stat().st_size > 0
