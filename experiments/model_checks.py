@@ -11,24 +11,15 @@ import sys
 
 import numpy as np
 
-import fbs
 import rig
+from rig.checks import HUB_INTERFACE as HUB
+from rig.checks import hub_additivity
 from rig.press import eq141_force_n, press_test
-
-HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]
 
 
 def main() -> int:
-    f = np.linspace(2.0, 60.0, 581)
-    A = rig.build("assembled", excitation="virtual", friction=False)
-    T = rig.build("tire_only", excitation="virtual")
-    S = rig.build("suspension_only", support="dead_load", friction=False)
-    outs = HUB + ["sprung:z"]
-    YA = rig.linear_frf(A, inputs=HUB, outputs=outs, frequency_hz=f)
-    YT = rig.linear_frf(T, inputs=HUB, outputs=HUB, frequency_hz=f)
-    YS = rig.linear_frf(S, inputs=HUB, outputs=outs, frequency_hz=f)
-    coupled = fbs.couple(YT, YS, interface=HUB).select(YA.outputs, YA.inputs)
-    err = np.abs(coupled.H - YA.H).max(axis=0) / np.abs(YA.H).max(axis=0)
+    check = hub_additivity(np.linspace(2.0, 60.0, 581))
+    err, outs = check.error, list(check.assembled.outputs)
     print("additivity, tire alone + suspension alone vs assembled, max |error| / max |H| per entry, 2-60 Hz")
     print("rows", outs, "columns", HUB)
     for row, e in zip(outs, err):

@@ -11,6 +11,7 @@ import rig
 from fbs.peaks import peak_frequencies
 from rig.assembly import BEARING_MU, ConfigError, bearing_normal_load, load_calibration, settled_data
 from rig.linear import LabelError, linearize
+from rig.checks import hub_additivity
 from rig.press import eq141_force_n, press_test
 
 HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]  # what the wheel bearing transmits
@@ -139,18 +140,11 @@ def test_bearing_friction_is_mu_times_the_settled_normal_load():
 
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
-    give the assembled car (linearised, exact data). Measured: 1e-3 to 5e-3 of each entry's
-    peak over 2-60 Hz; an interface that misses a DOF (here: z only) is off by far more."""
-    f = np.linspace(2.0, 60.0, 233)
-    A = model("assembled", (("excitation", "virtual"),), friction=False)
-    T = model("tire_only", (("excitation", "virtual"),))
-    S = model("suspension_only", (("support", "dead_load"),), friction=False)
-    outs = HUB + ["sprung:z"]
-    YA = rig.linear_frf(A, inputs=HUB, outputs=outs, frequency_hz=f)
-    YT = rig.linear_frf(T, inputs=HUB, outputs=HUB, frequency_hz=f)
-    YS = rig.linear_frf(S, inputs=HUB, outputs=outs, frequency_hz=f)
-    coupled = fbs.couple(YT, YS, interface=HUB).select(YA.outputs, YA.inputs)
-    err = np.abs(coupled.H - YA.H).max(axis=0) / np.abs(YA.H).max(axis=0)
+    give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
+    hub z 2.3e-4 of its peak, other entries up to 5e-3, at the lightly damped 49-51 Hz hub
+    mode; the issue asks ~1e-5 (not yet). An interface that misses DOFs (z only) is far off."""
+    check = hub_additivity(np.linspace(2.0, 60.0, 233))
+    err, YA, YT, YS = check.error, check.assembled, check.tire, check.suspension
     assert err.max() < 1e-2
     assert err[2, 2] < 3e-3  # hub z
     z_only = fbs.couple(YT.select(["hub:z"], ["hub:z"]), YS.select(None, ["hub:z"]).select(["hub:z", "sprung:z"], None), interface=["hub:z"])
