@@ -3,9 +3,8 @@
 `stepped_sine` runs every line of a `SteppedSine` as an independent trajectory with
 `mujoco.rollout` (lines of similar length in one batch, several threads), then demodulates
 force and responses over the whole-period measurement window. Force and responses are read at
-the same steps. The force here is the commanded ideal-actuator force (``input="hub:z"``), which
-equals the force into the structure; shaker tests through a stinger or wire come with the load
-cell readout (issue 4).
+the same steps. With an ideal actuator (``input="hub:z"``) the force is its command; driving
+the shaker (``input="shaker"``) it is the load-cell reading.
 """
 
 from __future__ import annotations
@@ -22,7 +21,7 @@ import fbs
 from .assembly import settled_data
 from .excitation import Multisine, SteppedSine
 from .frf import coherence, demodulate, h1, periodic_spectra
-from .linear import _input_weights, _output_rows
+from .linear import _input_weights, _output_rows, load_cell_force_rows
 
 __all__ = ["stepped_sine", "multisine", "DivergenceError"]
 
@@ -48,15 +47,21 @@ def stepped_sine(
     nthread: int | None = None,
     batch: int = 16,
 ) -> fbs.FRF:
-    """Stepped-sine FRF of ``outputs`` to the ideal actuator ``input`` (labels as `rig.linear_frf`).
+    """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`).
 
+    ``input="shaker"`` drives the shaker coil and divides by the load-cell force (input label
+    ``"loadcell"``), as the real rig does; an ideal actuator label divides by its command.
     Deterministic: the same model and excitation give the same FRF bit for bit.
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
     maps = [_output_rows(model, d0, label) for label in outputs]
     rows = np.concatenate([r for r, _ in maps])
-    y0 = np.array(d0.sensordata[rows])
+    # Driving the shaker, the force is what the load cell reads (the stinger's or wire's
+    # spring force), as on the real rig; an ideal actuator's force is its command.
+    lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
+    rows_all = np.concatenate([rows, lc_rows])
+    y0 = np.array(d0.sensordata[rows_all])
     state0 = _initial_state(model, d0)
     dt = model.opt.timestep
     lines = excitation.frequency_hz
@@ -82,14 +87,14 @@ def stepped_sine(
             # t_i with the control of step i, the same pairing as the linearisation's
             # y_k = C x_k + D u_k. Force and response are therefore taken at the same indices.
             window = slice(first, x.size)
-            y = sensordata[b, window][:, rows] - y0
-            f_amp = demodulate(x[window], dt, lines[k])
+            y = sensordata[b, window][:, rows_all] - y0
             Y = demodulate(y, dt, lines[k])
+            f_amp = demodulate(x[window], dt, lines[k]) if lc_w is None else Y[rows.size :] @ lc_w
             start_col = 0
             for j, (r, M) in enumerate(maps):
                 H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
                 start_col += r.size
-    return fbs.FRF(lines, H, outputs, [input], "receptance").to(quantity)
+    return fbs.FRF(lines, H, outputs, ["loadcell" if input == "shaker" else input], "receptance").to(quantity)
 
 
 def multisine(

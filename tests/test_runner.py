@@ -31,3 +31,18 @@ def test_multisine_matches_the_linearised_frf_with_unit_coherence():
     assert np.abs(np.abs(ratio) - 1).max() < 0.005
     assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
     assert coh.min() > 1 - 1e-9  # no noise
+
+
+def test_shaker_driven_stepped_sine_divides_by_the_load_cell():
+    """Through the wire, response per load-cell force from the time runs equals the linearised
+    measured FRF (the shaker and wire drop out of both the same way)."""
+    from rig.linear import measured_frf
+
+    m = rig.build("assembled", excitation="wire", friction=False)
+    exc = SteppedSine(f_min=5.0, f_max=55.0, df=10.0, level_n=0.2, settle_cycles=30, settle_s=4.0, measure_cycles=10)
+    H = stepped_sine(m, exc, input="shaker", outputs=["unsprung:z", "sprung:z"], quantity="accelerance")
+    assert H.inputs == ("loadcell",)
+    L = measured_frf(m, outputs=["unsprung:z", "sprung:z"], frequency_hz=exc.frequency_hz)
+    ratio = H.H / L.H
+    assert np.abs(np.abs(ratio) - 1).max() < 0.005
+    assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
