@@ -43,7 +43,8 @@ def main(argv=None) -> int:
     rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=f, quantity="accelerance")
     print(json.dumps({"linear_s": round(time.perf_counter() - t0, 3), "lines": f.size}), flush=True)
 
-    exc = SteppedSine(f_min=0.5, f_max=0.5 + 0.1 * (args.lines - 1), df=0.1, level_n=0.05)
+    # Warm start (each line begins on the linear steady state): two settle cycles suffice.
+    exc = SteppedSine(f_min=0.5, f_max=0.5 + 0.1 * (args.lines - 1), df=0.1, level_n=0.05, settle_cycles=2, settle_s=0.0)
     steps = sum(exc.line(fk, m.opt.timestep)[0].size for fk in exc.frequency_hz)
     t0 = time.perf_counter()
     stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS)

@@ -21,7 +21,7 @@ import fbs
 from .assembly import settled_data
 from .excitation import Multisine, SteppedSine
 from .frf import coherence, demodulate, h1, periodic_spectra
-from .linear import _input_weights, _output_rows, load_cell_force_rows
+from .linear import _input_weights, _output_rows, linearize, load_cell_force_rows
 
 __all__ = ["stepped_sine", "multisine", "DivergenceError"]
 
@@ -37,6 +37,34 @@ def _initial_state(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
     return state
 
 
+def _steady_states(model: mujoco.MjModel, d0: mujoco.MjData, weights: np.ndarray, excitation: SteppedSine) -> list[np.ndarray]:
+    """Initial states on each line's linear steady state (warm start).
+
+    For ``u_k = level sin(w k T) = Re(U z^k)`` with ``U = -j level``, the discrete twin's steady
+    state is ``x_k = Re(X z^k)``, ``X = (z I - A)^-1 B U``; the run starts at ``x_0 = Re(X)``
+    about the equilibrium. Friction is left out of the twin; whatever the twin misses (friction,
+    nonlinearity) is an ordinary transient that the settle cycles let decay.
+    """
+    twin = model.__copy__()
+    twin.dof_frictionloss[:] = 0.0
+    ss = linearize(twin, d0)
+    nv = model.nv
+    Bu = ss.B @ weights
+    work = mujoco.MjData(model)
+    states = []
+    for f in excitation.frequency_hz:
+        z = np.exp(2j * np.pi * f * model.opt.timestep)
+        X = np.linalg.solve(z * np.eye(ss.A.shape[0]) - ss.A, Bu * (-1j * excitation.level_n))
+        dx = X.real
+        work.qpos[:] = d0.qpos
+        mujoco.mj_integratePos(model, work.qpos, dx[:nv], 1.0)
+        work.qvel[:] = dx[nv : 2 * nv]
+        work.act[:] = d0.act + dx[2 * nv :]
+        work.time = 0.0
+        states.append(_initial_state(model, work))
+    return states
+
+
 def stepped_sine(
     model: mujoco.MjModel,
     excitation: SteppedSine,
@@ -46,11 +74,14 @@ def stepped_sine(
     quantity: str = "receptance",
     nthread: int | None = None,
     batch: int = 16,
+    warm_start: bool = True,
 ) -> fbs.FRF:
     """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`).
 
     ``input="shaker"`` drives the shaker coil and divides by the load-cell force (input label
     ``"loadcell"``), as the real rig does; an ideal actuator label divides by its command.
+    ``warm_start`` starts every line on the friction-free twin's steady state, so a few settle
+    cycles suffice; without it every line starts from rest and must settle out its transient.
     Deterministic: the same model and excitation give the same FRF bit for bit.
     """
     d0 = settled_data(model)
@@ -63,6 +94,7 @@ def stepped_sine(
     rows_all = np.concatenate([rows, lc_rows])
     y0 = np.array(d0.sensordata[rows_all])
     state0 = _initial_state(model, d0)
+    starts = _steady_states(model, d0, weights, excitation) if warm_start else [state0] * excitation.frequency_hz.size
     dt = model.opt.timestep
     lines = excitation.frequency_hz
     signals = [excitation.line(f, dt) for f in lines]
@@ -77,7 +109,8 @@ def stepped_sine(
         for b, k in enumerate(group):
             x = signals[k][0]
             control[b, : x.size] = x[:, None] * weights[None, :]
-        _, sensordata = mujoco.rollout.rollout(model, datas, np.tile(state0, (group.size, 1)), control)
+        initial = np.stack([starts[k] for k in group])
+        _, sensordata = mujoco.rollout.rollout(model, datas, initial, control)
         if not np.all(np.isfinite(sensordata)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(sensordata), axis=(1, 2)))[0])
             raise DivergenceError(f"stepped sine diverged on the {lines[group[bad]]:g} Hz line")
