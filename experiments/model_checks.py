@@ -37,6 +37,18 @@ def main() -> int:
         dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
         normal = bearing_normal_load(m, settled_data(m), load_calibration()["bearing"]["length_m"])
         print(f"bearing, {bearings} bearing(s): normal load {normal:.1f} N, friction {m.dof_frictionloss[dof]:.3f} N")
+    from rig.excitation import SteppedSine
+    from rig.linear import measured_frf
+    from rig.runner import stepped_sine
+
+    exc = SteppedSine(f_min=5.0, f_max=55.0, df=10.0, level_n=0.2, settle_cycles=30, settle_s=4.0, measure_cycles=10)
+    for kw in (dict(excitation="wire"), dict(stinger="short")):
+        m = rig.build("assembled", friction=False, **kw)
+        H = stepped_sine(m, exc, input="shaker", outputs=["unsprung:z", "sprung:z"], quantity="accelerance")
+        L = measured_frf(m, outputs=["unsprung:z", "sprung:z"], frequency_hz=exc.frequency_hz)
+        r = H.H / L.H
+        print(f"shaker-driven stepped sine vs linearised measured FRF, {kw}: max |mag - 1| "
+              f"{np.abs(np.abs(r) - 1).max():.2e}, max |phase| {np.degrees(np.abs(np.angle(r))).max():.3f} deg")
     force, deflection = press_test("stock")
     print("press test: max |F / Eq141 - 1| =", f"{np.max(np.abs(force / eq141_force_n(deflection) - 1)):.4f}",
           "over", f"{force[0]:.1f}-{force[-1]:.1f} N")
