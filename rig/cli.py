@@ -136,7 +136,9 @@ def cmd_run(args) -> int:
     try:
         if args.excitation == "stepped-sine":
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
-            frf, coh = stepped_sine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity), None
+            frf = stepped_sine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity,
+                               progress=sys.stderr.isatty(), label=f"{args.config} stepped sine")
+            coh = None
         else:
             exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
             frf, coh = multisine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity)

@@ -10,7 +10,9 @@ the shaker (``input="shaker"``) it is the load-cell reading.
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import mujoco.rollout
@@ -23,11 +25,47 @@ from .excitation import Multisine, SteppedSine
 from .frf import coherence, demodulate, h1, periodic_spectra
 from .linear import _input_weights, _output_rows, linearize, load_cell_force_rows
 
-__all__ = ["stepped_sine", "multisine", "DivergenceError"]
+__all__ = ["stepped_sine", "multisine", "DivergenceError", "SensorNoise"]
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Seeded white noise added to the measured force (N RMS) and responses (RMS, in the
+    sensors' units: m for positions, rad for rotations) before estimation."""
+
+    force_rms_n: float = 0.0
+    response_rms: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.force_rms_n < 0 or self.response_rms < 0:
+            raise ValueError(f"noise levels must be non-negative; got force_rms_n={self.force_rms_n}, response_rms={self.response_rms}")
+
+
+def _progress(done: int, total: int, label: str, enabled: bool) -> None:
+    if enabled:
+        width = 30
+        filled = int(width * done / total)
+        sys.stderr.write(f"\r{label}: [{'#' * filled}{'.' * (width - filled)}] {done}/{total} lines")
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
 
 
 class DivergenceError(RuntimeError):
     """The simulation produced non-finite values (names the configuration time and line)."""
+
+
+def _check_divergence(state, sensordata, dt, label, names) -> None:
+    """MuJoCo resets a diverging simulation (warning "Nan, Inf or huge value in QACC") and runs
+    on from the model's initial pose, so the time stamp (state[..., 0]) jumps back; NaNs may
+    also reach the sensors. Either is reported with the trajectory, time and step."""
+    bad = ~np.all(np.isfinite(sensordata), axis=2)
+    bad[:, 1:] |= np.diff(state[:, :, 0], axis=1) <= 0
+    if bad.any():
+        b = int(np.flatnonzero(bad.any(axis=1))[0])
+        step = int(np.flatnonzero(bad[b])[0])
+        raise DivergenceError(f"{label}: diverged on the {names[b]} at t = {step * dt:.4f} s (step {step})")
 
 
 def _initial_state(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
@@ -75,6 +113,9 @@ def stepped_sine(
     nthread: int | None = None,
     batch: int = 16,
     warm_start: bool = True,
+    noise: SensorNoise | None = None,
+    progress: bool = False,
+    label: str = "stepped sine",
 ) -> fbs.FRF:
     """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`).
 
@@ -110,10 +151,8 @@ def stepped_sine(
             x = signals[k][0]
             control[b, : x.size] = x[:, None] * weights[None, :]
         initial = np.stack([starts[k] for k in group])
-        _, sensordata = mujoco.rollout.rollout(model, datas, initial, control)
-        if not np.all(np.isfinite(sensordata)):
-            bad = int(np.flatnonzero(~np.all(np.isfinite(sensordata), axis=(1, 2)))[0])
-            raise DivergenceError(f"stepped sine diverged on the {lines[group[bad]]:g} Hz line")
+        state, sensordata = mujoco.rollout.rollout(model, datas, initial, control)
+        _check_divergence(state, sensordata, dt, label, [f"{lines[k]:g} Hz line" for k in group])
         for b, k in enumerate(group):
             x, first = signals[k]
             # rollout records, for step i, the sensors its forward pass computed: the state at
@@ -121,12 +160,18 @@ def stepped_sine(
             # y_k = C x_k + D u_k. Force and response are therefore taken at the same indices.
             window = slice(first, x.size)
             y = sensordata[b, window][:, rows_all] - y0
+            force = x[window]
+            if noise is not None:
+                rng = np.random.default_rng([noise.seed, int(k)])
+                y = y + noise.response_rms * rng.standard_normal(y.shape)
+                force = force + noise.force_rms_n * rng.standard_normal(force.shape)
             Y = demodulate(y, dt, lines[k])
-            f_amp = demodulate(x[window], dt, lines[k]) if lc_w is None else Y[rows.size :] @ lc_w
+            f_amp = demodulate(force, dt, lines[k]) if lc_w is None else Y[rows.size :] @ lc_w
             start_col = 0
             for j, (r, M) in enumerate(maps):
                 H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
                 start_col += r.size
+        _progress(min(start + batch, lines.size), lines.size, label, progress)
     return fbs.FRF(lines, H, outputs, ["loadcell" if input == "shaker" else input], "receptance").to(quantity)
 
 
@@ -157,9 +202,8 @@ def multisine(
     n = period.size
     force = np.tile(period, settle_periods + measure_periods)
     control = force[None, :, None] * weights[None, None, :]
-    _, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
-    if not np.all(np.isfinite(sensordata)):
-        raise DivergenceError("multisine run diverged")
+    state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
+    _check_divergence(state, sensordata, dt, "multisine", ["multisine record"])
     keep = slice(settle_periods * n, None)
     raw = sensordata[0, keep][:, rows] - y0
     # Project the sensor rows onto the DOFs (translations: one row; rotations: a quaternion map).

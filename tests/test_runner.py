@@ -1,5 +1,7 @@
 """Time-domain shaker tests against the linearised twin (issue 4, item 8, first part)."""
 
+import re
+
 import numpy as np
 
 import rig
@@ -46,3 +48,24 @@ def test_shaker_driven_stepped_sine_divides_by_the_load_cell():
     ratio = H.H / L.H
     assert np.abs(np.abs(ratio) - 1).max() < 0.005
     assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
+
+
+def test_noise_is_seeded_and_divergence_is_named():
+    from rig.runner import DivergenceError, SensorNoise
+
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    exc = SteppedSine(f_min=10.0, f_max=30.0, df=10.0, level_n=0.05, settle_cycles=2, settle_s=0.0, measure_cycles=10)
+    noise = SensorNoise(force_rms_n=0.005, response_rms=1e-7, seed=4)
+    a = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, noise=noise)
+    b = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, noise=noise)
+    clean = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS)
+    np.testing.assert_array_equal(a.H, b.H)
+    assert np.abs(a.H - clean.H).max() > 0
+    unstable = m.__copy__()
+    unstable.opt.timestep = 0.05  # far past the stability limit
+    import pytest
+
+    with pytest.raises(DivergenceError) as info:
+        stepped_sine(unstable, SteppedSine(f_min=1.0, f_max=2.0, df=1.0, level_n=0.05, settle_cycles=2, settle_s=0.0),
+                     input="hub:z", outputs=OUTPUTS, warm_start=False, label="assembled")
+    assert re.fullmatch(r"assembled: diverged on the [12] Hz line at t = \d+\.\d{4} s \(step \d+\)", str(info.value))
