@@ -3,13 +3,13 @@
     rig configs
     rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine --f-min F --f-max F
-            --df F --level N --out FILE.h5
+            --df F --level N --out FILE.h5 [--rerun FILE.rrd] [--spawn]
     rig show FILE.h5
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
-actuator (the force into the structure is the commanded force); sweeps, random excitation,
-shaker-driven runs with the load-cell readout, rerun recordings, checkpoints and UFF export
-are not implemented yet and say so.
+actuator (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
+model and the FRF for the rerun viewer, `--spawn` opens it. Sweeps and random excitation,
+shaker-driven CLI runs, checkpoints and UFF export are not implemented yet and say so.
 """
 
 from __future__ import annotations
@@ -95,6 +95,20 @@ def _save(path: Path, name: str, frf, coherence, parameters: dict) -> None:
     print(f"wrote {path}")
 
 
+def _record(args, model, frf) -> None:
+    if args.rerun is None and not args.spawn:
+        return
+    from .assembly import settled_data
+    from .viewer import log_frf, log_model, open_recording
+
+    rec = open_recording(args.rerun, spawn=args.spawn)
+    log_model(rec, model, settled_data(model).qpos[None], np.array([0.0]))
+    log_frf(rec, args.config, frf)
+    rec.flush()
+    if args.rerun is not None:
+        print(f"wrote {args.rerun}")
+
+
 def cmd_linear(args) -> int:
     from .linear import linear_frf, measured_frf
 
@@ -111,6 +125,7 @@ def cmd_linear(args) -> int:
     else:
         frf = linear_frf(m, inputs=["hub:z"], outputs=outputs, frequency_hz=f, quantity=args.quantity)
     _save(args.out, args.config, frf, None, {"command": "linear", "config": args.config, "options": options})
+    _record(args, m, frf)
     return 0
 
 
@@ -147,6 +162,7 @@ def cmd_run(args) -> int:
         raise UsageError(str(err)) from None
     _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
                                             "excitation": args.excitation, "level_n": args.level})
+    _record(args, m, frf)
     return 0
 
 
@@ -191,6 +207,8 @@ def main(argv: list[str] | None = None) -> int:
         p.add_argument("--df", type=float, default=0.1)
         p.add_argument("--quantity", choices=QUANTITIES, default="accelerance")
         p.add_argument("--out", type=Path, required=True)
+        p.add_argument("--rerun", type=Path, metavar="FILE.rrd", help="save a rerun recording (model and FRF)")
+        p.add_argument("--spawn", action="store_true", help="open the rerun viewer")
 
     common(sub.add_parser("linear", help="linearised FRF of a friction-free configuration"))
     run = sub.add_parser("run", help="time-domain shaker test")
