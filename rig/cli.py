@@ -5,11 +5,12 @@
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine --f-min F --f-max F
             --df F --level N --out FILE.h5 [--rerun FILE.rrd] [--spawn]
     rig show FILE.h5
+    rig export FILE.h5 --uff FILE.uff
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
 actuator (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
 model and the FRF for the rerun viewer, `--spawn` opens it. Sweeps and random excitation,
-shaker-driven CLI runs, checkpoints and UFF export are not implemented yet and say so.
+shaker-driven CLI runs and checkpoints are not implemented yet and say so.
 """
 
 from __future__ import annotations
@@ -193,6 +194,18 @@ def cmd_show(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from .store import StoreError
+    from .uff import export_uff
+
+    try:
+        n = export_uff(args.file, args.uff)
+    except StoreError as err:
+        raise UsageError(str(err)) from None
+    print(f"wrote {args.uff}: {n} UFF58 records")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="rig", description="Virtual shaker test rig.")
     parser.add_argument("--version", action="version", version=f"rig {__version__}")
@@ -217,12 +230,15 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--level", type=float, default=0.1, help="force amplitude (stepped sine) or RMS (multisine), N")
     show = sub.add_parser("show", help="table of peaks and a Bode PNG of an FRF file")
     show.add_argument("file", type=Path)
+    export = sub.add_parser("export", help="write an FRF file as UFF dataset 58")
+    export.add_argument("file", type=Path)
+    export.add_argument("--uff", type=Path, required=True)
 
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
-    commands = {"configs": cmd_configs, "linear": cmd_linear, "run": cmd_run, "show": cmd_show}
+    commands = {"configs": cmd_configs, "linear": cmd_linear, "run": cmd_run, "show": cmd_show, "export": cmd_export}
     try:
         return commands[args.command](args)
     except UsageError as err:

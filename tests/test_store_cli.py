@@ -72,3 +72,19 @@ def test_linear_then_show(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "tire_only" in text and "47.3" in text  # the calibrated tire-alone peak
     assert (tmp_path / "tire.png").stat().st_size > 0
+
+
+def test_export_uff_round_trip(tmp_path):
+    import pyuff
+
+    h5 = tmp_path / "a.h5"
+    write_frfs(h5, {"assembled": StoredFRF(frf())})
+    uff = tmp_path / "a.uff"
+    assert main(["export", str(h5), "--uff", str(uff)]) == 0
+    sets = pyuff.UFF(str(uff)).read_sets()
+    sets = sets if isinstance(sets, list) else [sets]
+    assert len(sets) == 4  # 2 outputs x 2 inputs
+    first = sets[0]
+    assert (first["rsp_node"], first["rsp_dir"], first["ref_node"], first["ref_dir"]) == (1, 3, 1, 3)
+    np.testing.assert_allclose(first["data"], frf().H[:, 0, 0], rtol=1e-10)
+    np.testing.assert_allclose(first["x"], frf().frequency_hz)
