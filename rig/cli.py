@@ -3,14 +3,15 @@
     rig configs
     rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine --f-min F --f-max F
-            --df F --level N --out FILE.h5 [--rerun FILE.rrd] [--spawn]
+            --df F --level N --out FILE.h5 [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
 actuator (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
 model and the FRF for the rerun viewer, `--spawn` opens it. Sweeps and random excitation,
-shaker-driven CLI runs and checkpoints are not implemented yet and say so.
+shaker-driven CLI runs are not implemented yet and say so. A stepped sine checkpoints every
+finished batch of lines into --out; `--resume` continues from it.
 """
 
 from __future__ import annotations
@@ -139,6 +140,7 @@ def _check_nyquist(m, f) -> None:
 def cmd_run(args) -> int:
     from .excitation import ExcitationError, Multisine, SteppedSine
     from .runner import multisine, stepped_sine
+    from .store import StoreError
 
     if args.level < 0:
         raise UsageError(f"--level must be non-negative; got {args.level}")
@@ -152,14 +154,16 @@ def cmd_run(args) -> int:
     try:
         if args.excitation == "stepped-sine":
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
+            if not args.resume and args.out.exists():
+                args.out.unlink()  # a fresh test: no stale checkpoint
             frf = stepped_sine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity,
-                               progress=sys.stderr.isatty(), label=f"{args.config} stepped sine")
+                               progress=sys.stderr.isatty(), label=args.config, checkpoint=args.out)
             coh = None
         else:
             exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
             frf, coh = multisine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity)
             coh = coh[:, :, None]
-    except ExcitationError as err:
+    except (ExcitationError, StoreError) as err:
         raise UsageError(str(err)) from None
     _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
                                             "excitation": args.excitation, "level_n": args.level})
@@ -228,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     common(run)
     run.add_argument("--excitation", choices=("stepped-sine", "sweep", "multisine", "random"), required=True)
     run.add_argument("--level", type=float, default=0.1, help="force amplitude (stepped sine) or RMS (multisine), N")
+    run.add_argument("--resume", action="store_true", help="continue an interrupted stepped sine from --out's checkpoint")
     show = sub.add_parser("show", help="table of peaks and a Bode PNG of an FRF file")
     show.add_argument("file", type=Path)
     export = sub.add_parser("export", help="write an FRF file as UFF dataset 58")

@@ -56,6 +56,17 @@ class DivergenceError(RuntimeError):
     """The simulation produced non-finite values (names the configuration time and line)."""
 
 
+def _fingerprint(model, excitation, input, outputs, noise, warm_start) -> str:
+    """Identity of a stepped-sine test, so a checkpoint is only resumed by the same test."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for part in (repr(excitation), input, repr(list(outputs)), repr(noise), repr(warm_start),
+                 np.asarray(model.qpos0).tobytes(), model.opt.timestep, model.nv, model.nu):
+        h.update(part if isinstance(part, bytes) else str(part).encode())
+    return h.hexdigest()
+
+
 def _check_divergence(state, sensordata, dt, label, names) -> None:
     """MuJoCo resets a diverging simulation (warning "Nan, Inf or huge value in QACC") and runs
     on from the model's initial pose, so the time stamp (state[..., 0]) jumps back; NaNs may
@@ -116,6 +127,7 @@ def stepped_sine(
     noise: SensorNoise | None = None,
     progress: bool = False,
     label: str = "stepped sine",
+    checkpoint: str | os.PathLike | None = None,
 ) -> fbs.FRF:
     """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`).
 
@@ -123,6 +135,8 @@ def stepped_sine(
     ``"loadcell"``), as the real rig does; an ideal actuator label divides by its command.
     ``warm_start`` starts every line on the friction-free twin's steady state, so a few settle
     cycles suffice; without it every line starts from rest and must settle out its transient.
+    ``checkpoint`` names an HDF5 file that receives every finished batch of lines; run again
+    with the same file after an interrupt and the finished lines are not redone.
     Deterministic: the same model and excitation give the same FRF bit for bit.
     """
     d0 = settled_data(model)
@@ -142,8 +156,17 @@ def stepped_sine(
     order = np.argsort([len(x) for x, _ in signals])
     nthread = nthread or max(1, os.cpu_count() or 1)
     datas = [mujoco.MjData(model) for _ in range(nthread)]
-    H = np.empty((lines.size, len(outputs), 1), dtype=complex)
-    for start in range(0, lines.size, batch):
+    H = np.zeros((lines.size, len(outputs), 1), dtype=complex)
+    done = np.zeros(lines.size, dtype=bool)
+    fingerprint = _fingerprint(model, excitation, input, outputs, noise, warm_start)
+    if checkpoint is not None:
+        from .store import read_checkpoint
+
+        previous = read_checkpoint(checkpoint, label, fingerprint)
+        if previous is not None:
+            H[:], done[:] = previous
+    order = np.array([k for k in order if not done[k]], dtype=int)
+    for start in range(0, order.size, batch):
         group = order[start : start + batch]
         n_step = max(len(signals[k][0]) for k in group)
         control = np.zeros((group.size, n_step, model.nu))
@@ -171,7 +194,12 @@ def stepped_sine(
             for j, (r, M) in enumerate(maps):
                 H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
                 start_col += r.size
-        _progress(min(start + batch, lines.size), lines.size, label, progress)
+            done[k] = True
+        if checkpoint is not None:
+            from .store import write_checkpoint
+
+            write_checkpoint(checkpoint, label, lines, H, done, outputs, ["loadcell" if input == "shaker" else input], fingerprint)
+        _progress(int(done.sum()), lines.size, label, progress)
     return fbs.FRF(lines, H, outputs, ["loadcell" if input == "shaker" else input], "receptance").to(quantity)
 
 

@@ -146,3 +146,53 @@ def read_frfs(path: str | os.PathLike) -> dict[str, StoredFRF]:
                 raise StoreError(f"{path}: group {name!r} is incomplete or malformed ({err})") from None
             out[name] = StoredFRF(frf, coh, prov, raw)
         return out
+
+
+def write_checkpoint(path: str | os.PathLike, name: str, frequency_hz: np.ndarray, H: np.ndarray, done: np.ndarray,
+                     outputs, inputs, fingerprint: str) -> None:
+    """Atomically write the finished lines of a stepped sine under ``/<name>/checkpoint``.
+
+    Unfinished lines hold zeros; ``done`` marks the finished ones. ``fingerprint`` identifies
+    the test (configuration, excitation, outputs), so a resume cannot mix two tests.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs["format"] = FORMAT
+            h5.attrs["version"] = VERSION
+            g = h5.create_group(f"{name}/checkpoint")
+            g.create_dataset("frequency_hz", data=frequency_hz)
+            g.create_dataset("H", data=np.where(done[:, None, None], H, 0.0))
+            g.create_dataset("done", data=done)
+            g.attrs["outputs"] = json.dumps(list(outputs))
+            g.attrs["inputs"] = json.dumps(list(inputs))
+            g.attrs["fingerprint"] = fingerprint
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_checkpoint(path: str | os.PathLike, name: str, fingerprint: str):
+    """``(H, done)`` of an unfinished test in ``path``, or None if there is none to resume.
+
+    A checkpoint of a different test (fingerprint) raises `StoreError` rather than being mixed in.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        h5 = h5py.File(path, "r")
+    except OSError:
+        raise StoreError(f"{path}: not an HDF5 file or truncated; cannot resume from it") from None
+    with h5:
+        if h5.attrs.get("format") != FORMAT or f"{name}/checkpoint" not in h5:
+            return None
+        g = h5[f"{name}/checkpoint"]
+        if g.attrs["fingerprint"] != fingerprint:
+            raise StoreError(f"{path}: its checkpoint is of another test; remove it or choose another --out")
+        return g["H"][()], g["done"][()].astype(bool)

@@ -69,3 +69,32 @@ def test_noise_is_seeded_and_divergence_is_named():
         stepped_sine(unstable, SteppedSine(f_min=1.0, f_max=2.0, df=1.0, level_n=0.05, settle_cycles=2, settle_s=0.0),
                      input="hub:z", outputs=OUTPUTS, warm_start=False, label="assembled")
     assert re.fullmatch(r"assembled: diverged on the [12] Hz line at t = \d+\.\d{4} s \(step \d+\)", str(info.value))
+
+
+def test_interrupted_stepped_sine_resumes_without_redoing_lines(tmp_path, monkeypatch):
+    import mujoco.rollout
+
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    exc = SteppedSine(f_min=10.0, f_max=40.0, df=5.0, level_n=0.05, settle_cycles=2, settle_s=0.0, measure_cycles=5)
+    reference = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS)
+    path = tmp_path / "run.h5"
+    real = mujoco.rollout.rollout
+    calls = []
+
+    def interrupted(model, data, initial, control, **kw):
+        calls.append(initial.shape[0])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(model, data, initial, control, **kw)
+
+    monkeypatch.setattr(mujoco.rollout, "rollout", interrupted)
+    import pytest
+
+    with pytest.raises(KeyboardInterrupt):
+        stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, checkpoint=path)
+    assert calls == [3, 3]
+    calls.clear()
+    monkeypatch.setattr(mujoco.rollout, "rollout", lambda *a, **k: (calls.append(a[2].shape[0]), real(*a, **k))[1])
+    resumed = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, checkpoint=path)
+    assert sum(calls) == exc.frequency_hz.size - 3  # the first batch is not redone
+    np.testing.assert_array_equal(resumed.H, reference.H)
