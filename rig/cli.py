@@ -2,16 +2,18 @@
 
     rig configs
     rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
-    rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine --f-min F --f-max F
-            --df F --level N --out FILE.h5 [--rerun FILE.rrd] [--spawn] [--resume]
+    rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine|sweep|random
+            --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S]
+            [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
 actuator (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
-model and the FRF for the rerun viewer, `--spawn` opens it. Sweeps and random excitation,
-shaker-driven CLI runs are not implemented yet and say so. A stepped sine checkpoints every
-finished batch of lines into --out; `--resume` continues from it.
+model and the FRF for the rerun viewer, `--spawn` opens it. A sweep lasts 1/df s (plus 3 s of
+silence); random is burst random with --averages frames of 1/df s; both store H1 under CONFIG and
+H2 under CONFIG_H2, with coherence. Shaker-driven CLI runs are not implemented yet. A stepped
+sine checkpoints every finished batch of lines into --out; `--resume` continues from it.
 """
 
 from __future__ import annotations
@@ -90,10 +92,13 @@ def cmd_configs(args) -> int:
     return 0
 
 
-def _save(path: Path, name: str, frf, coherence, parameters: dict) -> None:
+def _save(path: Path, name: str, frf, coherence, parameters: dict, h2=None) -> None:
     from .store import StoredFRF, provenance, write_frfs
 
-    write_frfs(path, {name: StoredFRF(frf, coherence, provenance(parameters))})
+    groups = {name: StoredFRF(frf, coherence, provenance(parameters))}
+    if h2 is not None:  # transient tests: the H2 estimate beside H1
+        groups[f"{name}_H2"] = StoredFRF(h2, coherence, provenance({**parameters, "estimator": "H2"}))
+    write_frfs(path, groups)
     print(f"wrote {path}")
 
 
@@ -138,21 +143,33 @@ def _check_nyquist(m, f) -> None:
 
 
 def cmd_run(args) -> int:
-    from .excitation import ExcitationError, Multisine, SteppedSine
-    from .runner import multisine, stepped_sine
+    from .excitation import BurstRandom, ExcitationError, Multisine, SteppedSine, Sweep
+    from .runner import multisine, stepped_sine, transient
     from .store import StoreError
 
     if args.level < 0:
         raise UsageError(f"--level must be non-negative; got {args.level}")
-    if args.excitation in ("sweep", "random"):
-        raise UsageError(f"--excitation {args.excitation} is not implemented yet; use stepped-sine or multisine")
+    if args.averages < 1:
+        raise UsageError(f"--averages must be a positive integer; got {args.averages}")
     options = _options(args.option)
     f = _axis(args)
     m = _build(args.config, options)
     _check_nyquist(m, f)
     outputs = _outputs(m)
+    h2 = None
     try:
-        if args.excitation == "stepped-sine":
+        if args.excitation in ("sweep", "random"):
+            record_s = 1.0 / args.df  # the line spacing fixes the record (sweep) or frame (random) length
+            if args.excitation == "sweep":
+                exc = Sweep(f_min=args.f_min, f_max=args.f_max, duration_s=record_s, level_n=args.level)
+                tail_s = 3.0
+            else:
+                exc = BurstRandom(f_min=args.f_min, f_max=args.f_max, frame_s=record_s, n_frames=args.averages,
+                                  level_n=args.level, seed=args.seed)
+                tail_s = 0.0
+            frf, h2, coh = transient(m, exc, input="hub:z", outputs=outputs, tail_s=tail_s, quantity=args.quantity)
+            coh = coh[:, :, None]
+        elif args.excitation == "stepped-sine":
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
             if not args.resume and args.out.exists():
                 args.out.unlink()  # a fresh test: no stale checkpoint
@@ -166,7 +183,8 @@ def cmd_run(args) -> int:
     except (ExcitationError, StoreError) as err:
         raise UsageError(str(err)) from None
     _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
-                                            "excitation": args.excitation, "level_n": args.level})
+                                            "excitation": args.excitation, "level_n": args.level,
+                                            "averages": args.averages, "seed": args.seed}, h2)
     _record(args, m, frf)
     return 0
 
@@ -232,6 +250,8 @@ def main(argv: list[str] | None = None) -> int:
     common(run)
     run.add_argument("--excitation", choices=("stepped-sine", "sweep", "multisine", "random"), required=True)
     run.add_argument("--level", type=float, default=0.1, help="force amplitude (stepped sine) or RMS (multisine), N")
+    run.add_argument("--averages", type=int, default=8, help="random: number of burst frames averaged")
+    run.add_argument("--seed", type=int, default=0, help="random: seed of the burst signal")
     run.add_argument("--resume", action="store_true", help="continue an interrupted stepped sine from --out's checkpoint")
     show = sub.add_parser("show", help="table of peaks and a Bode PNG of an FRF file")
     show.add_argument("file", type=Path)

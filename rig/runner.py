@@ -21,11 +21,11 @@ import numpy as np
 import fbs
 
 from .assembly import settled_data
-from .excitation import Multisine, SteppedSine
-from .frf import coherence, demodulate, h1, periodic_spectra
+from .excitation import BurstRandom, Multisine, SteppedSine, Sweep
+from .frf import coherence, demodulate, h1, h2, periodic_spectra, spectra
 from .linear import _input_weights, _output_rows, linearize, load_cell_force_rows
 
-__all__ = ["stepped_sine", "multisine", "DivergenceError", "SensorNoise"]
+__all__ = ["stepped_sine", "multisine", "transient", "DivergenceError", "SensorNoise"]
 
 
 @dataclass(frozen=True)
@@ -243,3 +243,60 @@ def multisine(
     s = periodic_spectra(force[keep], y, dt, period_samples=n).at(excitation.bins())
     frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [input], "receptance").to(quantity)
     return frf, coherence(s)
+
+
+def transient(
+    model: mujoco.MjModel,
+    excitation: Sweep | BurstRandom,
+    *,
+    input: str,
+    outputs: Sequence[str],
+    tail_s: float = 3.0,
+    quantity: str = "receptance",
+    noise: SensorNoise | None = None,
+) -> tuple[fbs.FRF, fbs.FRF, np.ndarray]:
+    """Sweep or burst-random test: H1, H2 and coherence.
+
+    One trajectory from the settled state. Burst random: one rectangular segment per frame (the
+    response dies out within it), averaged. Sweep: followed by ``tail_s`` of silence so the
+    response dies out, then one rectangular transform of the whole record (a sweep is not
+    stationary, so Welch segments would smear it; one average gives coherence 1 by
+    construction). Returns ``(H1, H2, coherence (n_freq, n_out))`` on the lines in the band.
+    Driving the shaker (``input="shaker"``) the force is the load-cell reading.
+    """
+    d0 = settled_data(model)
+    weights = _input_weights(model, d0, input)
+    maps = [_output_rows(model, d0, label) for label in outputs]
+    rows = np.concatenate([r for r, _ in maps])
+    lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
+    rows_all = np.concatenate([rows, lc_rows])
+    y0 = np.array(d0.sensordata[rows_all])
+    dt = model.opt.timestep
+    x = excitation.signal(dt)
+    if isinstance(excitation, Sweep):
+        x = np.concatenate([x, np.zeros(int(round(tail_s / dt)))])
+    control = x[None, :, None] * weights[None, None, :]
+    state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
+    _check_divergence(state, sensordata, dt, "transient test", [type(excitation).__name__])
+    raw = sensordata[0][:, rows_all] - y0
+    y = np.empty((raw.shape[0], len(outputs)))
+    start = 0
+    for j, (r, M) in enumerate(maps):
+        y[:, j] = raw[:, start : start + r.size] @ M[0]
+        start += r.size
+    force = x if lc_w is None else raw[:, rows.size :] @ lc_w
+    if noise is not None:
+        rng = np.random.default_rng(noise.seed)
+        y = y + noise.response_rms * rng.standard_normal(y.shape)
+        force = force + noise.force_rms_n * rng.standard_normal(force.shape)
+    if isinstance(excitation, BurstRandom):
+        n = int(round(excitation.frame_s / dt))
+        s = spectra(force, y, dt, segment_samples=n, overlap=0.0, window="rect")
+    else:
+        s = spectra(force, y, dt, segment_samples=force.size, overlap=0.0, window="rect")
+    band = (s.frequency_hz >= excitation.f_min) & (s.frequency_hz <= excitation.f_max)
+    s = s.at(np.flatnonzero(band))
+    inp = ["loadcell" if input == "shaker" else input]
+    H1 = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, inp, "receptance").to(quantity)
+    H2 = fbs.FRF(s.frequency_hz, h2(s)[:, :, None], outputs, inp, "receptance").to(quantity)
+    return H1, H2, coherence(s)

@@ -5,8 +5,8 @@ import re
 import numpy as np
 
 import rig
-from rig.excitation import Multisine, SteppedSine
-from rig.runner import multisine, stepped_sine
+from rig.excitation import BurstRandom, Multisine, SteppedSine, Sweep
+from rig.runner import SensorNoise, multisine, stepped_sine, transient
 
 OUTPUTS = ["hub:z", "sprung:z"]
 
@@ -33,6 +33,36 @@ def test_multisine_matches_the_linearised_frf_with_unit_coherence():
     assert np.abs(np.abs(ratio) - 1).max() < 0.005
     assert np.degrees(np.abs(np.angle(ratio))).max() < 0.5
     assert coh.min() > 1 - 1e-9  # no noise
+
+
+def test_sweep_and_burst_random_match_the_linearised_frf():
+    """Transient tests on the friction-free car: a burst-random frame and a sweep record with its
+    silent tail both contain the whole response, so the rectangular transform is leakage free."""
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    burst = BurstRandom(f_min=2.0, f_max=60.0, frame_s=4.0, n_frames=6, level_n=0.05, seed=3)
+    sweep = Sweep(f_min=2.0, f_max=60.0, duration_s=8.0, level_n=0.05)
+    results = {}
+    for exc, tol in ((burst, 0.02), (sweep, 0.005)):
+        H1, H2, coh = results[exc] = transient(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance")
+        L = rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=H1.frequency_hz, quantity="accelerance")
+        assert H1.frequency_hz[0] >= 2.0 and H1.frequency_hz[-1] <= 60.0
+        for H in (H1, H2):
+            assert np.abs(H.H / L.H - 1).max() < tol, type(exc).__name__
+        assert coh.min() > 0.999
+    again = transient(m, burst, input="hub:z", outputs=OUTPUTS, quantity="accelerance")[0]
+    np.testing.assert_array_equal(again.H, results[burst][0].H)
+
+
+def test_response_noise_lowers_burst_random_coherence_and_biases_h2_up():
+    """Noise on the response only: H1 stays unbiased, H2 = H1/coherence is biased up, and the
+    coherence drops below one where the response is small."""
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    burst = BurstRandom(f_min=2.0, f_max=60.0, frame_s=4.0, n_frames=6, level_n=0.05, seed=3)
+    noise = SensorNoise(response_rms=2e-6, force_rms_n=0.0, seed=5)
+    H1, H2, coh = transient(m, burst, input="hub:z", outputs=OUTPUTS, quantity="receptance", noise=noise)
+    assert coh.min() < 0.99
+    np.testing.assert_allclose(np.abs(H2.H[:, :, 0]), np.abs(H1.H[:, :, 0]) / coh, rtol=1e-9)
+    assert (np.abs(H2.H) >= np.abs(H1.H) * (1 - 1e-12)).all()
 
 
 def test_shaker_driven_stepped_sine_divides_by_the_load_cell():

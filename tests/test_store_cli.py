@@ -74,6 +74,19 @@ def test_linear_then_show(tmp_path, capsys):
     assert (tmp_path / "tire.png").stat().st_size > 0
 
 
+def test_run_random_stores_h1_h2_and_coherence(tmp_path):
+    out = tmp_path / "random.h5"
+    argv = ["run", "tire_only", "--option", "excitation=virtual", "--excitation", "random", "--f-min", "20",
+            "--f-max", "80", "--df", "0.5", "--level", "0.05", "--averages", "2", "--quantity", "receptance", "--out", str(out)]
+    assert main(argv) == 0
+    groups = read_frfs(out)
+    assert set(groups) == {"tire_only", "tire_only_H2"}
+    h1, h2 = groups["tire_only"], groups["tire_only_H2"]
+    assert h1.frf.frequency_hz[0] == 20.0 and np.allclose(np.diff(h1.frf.frequency_hz), 0.5)
+    assert h1.coherence.shape[0] == h1.frf.frequency_hz.size and h1.coherence.min() > 0.99
+    np.testing.assert_allclose(np.abs(h2.frf.H), np.abs(h1.frf.H), rtol=0.02)
+
+
 def test_export_uff_round_trip(tmp_path):
     import pyuff
 
