@@ -8,11 +8,12 @@
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
 
-Bad input exits with status 2 and one line naming the bad value. `run` drives the ideal hub
-actuator (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
+Bad input exits with status 2 and one line naming the bad value. `run` drives the shaker coil and
+divides by the load-cell force when the configuration has a shaker, else the ideal hub actuator
+(the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
 model and the FRF for the rerun viewer, `--spawn` opens it. A sweep lasts 1/df s (plus 3 s of
 silence); random is burst random with --averages frames of 1/df s; both store H1 under CONFIG and
-H2 under CONFIG_H2, with coherence. Shaker-driven CLI runs are not implemented yet. A stepped
+H2 under CONFIG_H2, with coherence. A stepped
 sine checkpoints every finished batch of lines into --out; `--resume` continues from it.
 """
 
@@ -80,6 +81,10 @@ def _outputs(model) -> list[str]:
     return [f"{p}:z" for p in ("hub", "unsprung", "sprung") if p in points]
 
 
+def _has_shaker(model) -> bool:
+    return any((model.actuator(i).name or "").endswith("shaker") for i in range(model.nu))
+
+
 def cmd_configs(args) -> int:
     from .assembly import configs
 
@@ -126,8 +131,7 @@ def cmd_linear(args) -> int:
     m = _build(args.config, options)
     _check_nyquist(m, f)
     outputs = _outputs(m)
-    has_shaker = any((m.actuator(i).name or "").endswith("shaker") for i in range(m.nu))
-    if has_shaker:
+    if _has_shaker(m):
         frf = measured_frf(m, outputs=outputs, frequency_hz=f, quantity=args.quantity)
     else:
         frf = linear_frf(m, inputs=["hub:z"], outputs=outputs, frequency_hz=f, quantity=args.quantity)
@@ -156,6 +160,8 @@ def cmd_run(args) -> int:
     m = _build(args.config, options)
     _check_nyquist(m, f)
     outputs = _outputs(m)
+    # With a shaker in the model, drive its coil and divide by the load cell, as the real rig does.
+    drive = "shaker" if _has_shaker(m) else "hub:z"
     h2 = None
     try:
         if args.excitation in ("sweep", "random"):
@@ -167,18 +173,18 @@ def cmd_run(args) -> int:
                 exc = BurstRandom(f_min=args.f_min, f_max=args.f_max, frame_s=record_s, n_frames=args.averages,
                                   level_n=args.level, seed=args.seed)
                 tail_s = 0.0
-            frf, h2, coh = transient(m, exc, input="hub:z", outputs=outputs, tail_s=tail_s, quantity=args.quantity)
+            frf, h2, coh = transient(m, exc, input=drive, outputs=outputs, tail_s=tail_s, quantity=args.quantity)
             coh = coh[:, :, None]
         elif args.excitation == "stepped-sine":
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
             if not args.resume and args.out.exists():
                 args.out.unlink()  # a fresh test: no stale checkpoint
-            frf = stepped_sine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity,
+            frf = stepped_sine(m, exc, input=drive, outputs=outputs, quantity=args.quantity,
                                progress=sys.stderr.isatty(), label=args.config, checkpoint=args.out)
             coh = None
         else:
             exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
-            frf, coh = multisine(m, exc, input="hub:z", outputs=outputs, quantity=args.quantity)
+            frf, coh = multisine(m, exc, input=drive, outputs=outputs, quantity=args.quantity)
             coh = coh[:, :, None]
     except (ExcitationError, StoreError) as err:
         raise UsageError(str(err)) from None

@@ -42,6 +42,42 @@ class SensorNoise:
             raise ValueError(f"noise levels must be non-negative; got force_rms_n={self.force_rms_n}, response_rms={self.response_rms}")
 
 
+@dataclass(frozen=True)
+class _Readout:
+    """Which sensor rows a test records and how they map onto the output DOFs and the force.
+
+    Driving the shaker (``input="shaker"``) the force is what the load cell reads (the stinger's
+    or wire's spring force), as on the real rig; an ideal actuator's force is its command.
+    """
+
+    rows: np.ndarray          # all recorded sensor rows: responses, then load cell
+    y0: np.ndarray            # their values at the settled state
+    maps: list                # per output: (rows, projection)
+    n_response_rows: int
+    load_cell_weights: np.ndarray | None
+    input_label: str
+
+    @classmethod
+    def of(cls, model, d0, input: str, outputs: Sequence[str]) -> "_Readout":
+        maps = [_output_rows(model, d0, label) for label in outputs]
+        rows = np.concatenate([r for r, _ in maps])
+        lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
+        rows_all = np.concatenate([rows, lc_rows])
+        return cls(rows_all, np.array(d0.sensordata[rows_all]), maps, rows.size, lc_w,
+                   "loadcell" if input == "shaker" else input)
+
+    def time_series(self, sensordata: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Responses ``(n_step, n_out)`` and force ``(n_step,)`` from one trajectory's sensors."""
+        raw = sensordata[:, self.rows] - self.y0
+        y = np.empty((raw.shape[0], len(self.maps)))
+        start = 0
+        for j, (r, M) in enumerate(self.maps):
+            y[:, j] = raw[:, start : start + r.size] @ M[0]
+            start += r.size
+        force = command if self.load_cell_weights is None else raw[:, self.n_response_rows :] @ self.load_cell_weights
+        return y, force
+
+
 def _progress(done: int, total: int, label: str, enabled: bool) -> None:
     if enabled:
         width = 30
@@ -141,13 +177,8 @@ def stepped_sine(
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
-    maps = [_output_rows(model, d0, label) for label in outputs]
-    rows = np.concatenate([r for r, _ in maps])
-    # Driving the shaker, the force is what the load cell reads (the stinger's or wire's
-    # spring force), as on the real rig; an ideal actuator's force is its command.
-    lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
-    rows_all = np.concatenate([rows, lc_rows])
-    y0 = np.array(d0.sensordata[rows_all])
+    readout = _Readout.of(model, d0, input, outputs)
+    maps, rows_all, y0, lc_w = readout.maps, readout.rows, readout.y0, readout.load_cell_weights
     state0 = _initial_state(model, d0)
     starts = _steady_states(model, d0, weights, excitation) if warm_start else [state0] * excitation.frequency_hz.size
     dt = model.opt.timestep
@@ -189,7 +220,7 @@ def stepped_sine(
                 y = y + noise.response_rms * rng.standard_normal(y.shape)
                 force = force + noise.force_rms_n * rng.standard_normal(force.shape)
             Y = demodulate(y, dt, lines[k])
-            f_amp = demodulate(force, dt, lines[k]) if lc_w is None else Y[rows.size :] @ lc_w
+            f_amp = demodulate(force, dt, lines[k]) if lc_w is None else Y[readout.n_response_rows :] @ lc_w
             start_col = 0
             for j, (r, M) in enumerate(maps):
                 H[k, j, 0] = (M @ Y[start_col : start_col + r.size])[0] / f_amp
@@ -198,9 +229,9 @@ def stepped_sine(
         if checkpoint is not None:
             from .store import write_checkpoint
 
-            write_checkpoint(checkpoint, label, lines, H, done, outputs, ["loadcell" if input == "shaker" else input], fingerprint)
+            write_checkpoint(checkpoint, label, lines, H, done, outputs, [readout.input_label], fingerprint)
         _progress(int(done.sum()), lines.size, label, progress)
-    return fbs.FRF(lines, H, outputs, ["loadcell" if input == "shaker" else input], "receptance").to(quantity)
+    return fbs.FRF(lines, H, outputs, [readout.input_label], "receptance").to(quantity)
 
 
 def multisine(
@@ -217,31 +248,24 @@ def multisine(
 
     The first ``settle_periods`` periods let the transient from the settled state die out; the
     next ``measure_periods`` are averaged. Returns ``(FRF, coherence (n_freq, n_out))``.
+    Driving the shaker (``input="shaker"``) the force is the load-cell reading.
     """
     if settle_periods < 0 or measure_periods < 1:
         raise ValueError(f"need settle_periods >= 0 and measure_periods >= 1; got {settle_periods}, {measure_periods}")
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
-    maps = [_output_rows(model, d0, label) for label in outputs]
-    rows = np.concatenate([r for r, _ in maps])
-    y0 = np.array(d0.sensordata[rows])
+    readout = _Readout.of(model, d0, input, outputs)
     dt = model.opt.timestep
     period = excitation.period(dt)
     n = period.size
-    force = np.tile(period, settle_periods + measure_periods)
-    control = force[None, :, None] * weights[None, None, :]
+    command = np.tile(period, settle_periods + measure_periods)
+    control = command[None, :, None] * weights[None, None, :]
     state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
     _check_divergence(state, sensordata, dt, "multisine", ["multisine record"])
     keep = slice(settle_periods * n, None)
-    raw = sensordata[0, keep][:, rows] - y0
-    # Project the sensor rows onto the DOFs (translations: one row; rotations: a quaternion map).
-    y = np.empty((raw.shape[0], len(outputs)))
-    start = 0
-    for j, (r, M) in enumerate(maps):
-        y[:, j] = raw[:, start : start + r.size] @ M[0]
-        start += r.size
-    s = periodic_spectra(force[keep], y, dt, period_samples=n).at(excitation.bins())
-    frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [input], "receptance").to(quantity)
+    y, force = readout.time_series(sensordata[0, keep], command[keep])
+    s = periodic_spectra(force, y, dt, period_samples=n).at(excitation.bins())
+    frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [readout.input_label], "receptance").to(quantity)
     return frf, coherence(s)
 
 
@@ -266,11 +290,7 @@ def transient(
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
-    maps = [_output_rows(model, d0, label) for label in outputs]
-    rows = np.concatenate([r for r, _ in maps])
-    lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
-    rows_all = np.concatenate([rows, lc_rows])
-    y0 = np.array(d0.sensordata[rows_all])
+    readout = _Readout.of(model, d0, input, outputs)
     dt = model.opt.timestep
     x = excitation.signal(dt)
     if isinstance(excitation, Sweep):
@@ -278,13 +298,7 @@ def transient(
     control = x[None, :, None] * weights[None, None, :]
     state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
     _check_divergence(state, sensordata, dt, "transient test", [type(excitation).__name__])
-    raw = sensordata[0][:, rows_all] - y0
-    y = np.empty((raw.shape[0], len(outputs)))
-    start = 0
-    for j, (r, M) in enumerate(maps):
-        y[:, j] = raw[:, start : start + r.size] @ M[0]
-        start += r.size
-    force = x if lc_w is None else raw[:, rows.size :] @ lc_w
+    y, force = readout.time_series(sensordata[0], x)
     if noise is not None:
         rng = np.random.default_rng(noise.seed)
         y = y + noise.response_rms * rng.standard_normal(y.shape)
@@ -296,7 +310,7 @@ def transient(
         s = spectra(force, y, dt, segment_samples=force.size, overlap=0.0, window="rect")
     band = (s.frequency_hz >= excitation.f_min) & (s.frequency_hz <= excitation.f_max)
     s = s.at(np.flatnonzero(band))
-    inp = ["loadcell" if input == "shaker" else input]
+    inp = [readout.input_label]
     H1 = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, inp, "receptance").to(quantity)
     H2 = fbs.FRF(s.frequency_hz, h2(s)[:, :, None], outputs, inp, "receptance").to(quantity)
     return H1, H2, coherence(s)

@@ -87,6 +87,22 @@ def test_run_random_stores_h1_h2_and_coherence(tmp_path):
     np.testing.assert_allclose(np.abs(h2.frf.H), np.abs(h1.frf.H), rtol=0.02)
 
 
+def test_run_drives_the_shaker_and_divides_by_the_load_cell(tmp_path):
+    """tire_only has the wire and shaker by default: the CLI run drives the coil and its FRF,
+    per load-cell force, equals the linearised measured FRF."""
+    import rig
+    from rig.linear import measured_frf
+
+    out = tmp_path / "shaker.h5"
+    argv = ["run", "tire_only", "--excitation", "multisine", "--f-min", "5", "--f-max", "60", "--df", "0.5",
+            "--level", "0.05", "--quantity", "receptance", "--out", str(out)]
+    assert main(argv) == 0
+    got = read_frfs(out)["tire_only"].frf
+    assert got.inputs == ("loadcell",)
+    want = measured_frf(rig.build("tire_only"), outputs=got.outputs, frequency_hz=got.frequency_hz, quantity="receptance")
+    assert np.abs(got.H / want.H - 1).max() < 1e-3
+
+
 def test_export_uff_round_trip(tmp_path):
     import pyuff
 
