@@ -97,24 +97,44 @@ def cmd_configs(args) -> int:
     return 0
 
 
-def _save(path: Path, name: str, frf, coherence, parameters: dict, h2=None) -> None:
+def _save(path: Path, name: str, frf, coherence, parameters: dict, h2=None, record: dict | None = None) -> None:
     from .store import StoredFRF, provenance, write_frfs
 
-    groups = {name: StoredFRF(frf, coherence, provenance(parameters))}
+    raw = {}
+    if record:  # the time series the FRF came from: load-cell/commanded force and responses
+        dt = float(record["time_s"][1] - record["time_s"][0])
+        raw = {"force_n": (record["force_n"], dt), "response": (record["response"], dt)}
+    groups = {name: StoredFRF(frf, coherence, provenance(parameters), raw)}
     if h2 is not None:  # transient tests: the H2 estimate beside H1
         groups[f"{name}_H2"] = StoredFRF(h2, coherence, provenance({**parameters, "estimator": "H2"}))
     write_frfs(path, groups)
     print(f"wrote {path}")
 
 
-def _record(args, model, frf) -> None:
+MAX_VIEWER_FRAMES = 2000  # rig poses sent to rerun per recording; the time series go at full rate
+
+
+def _record(args, model, frf, record: dict | None = None) -> None:
     if args.rerun is None and not args.spawn:
         return
     from .assembly import settled_data
-    from .viewer import log_frf, log_model, open_recording
+    from .viewer import log_frf, log_model, log_series, open_recording
 
     rec = open_recording(args.rerun, spawn=args.spawn)
-    log_model(rec, model, settled_data(model).qpos[None], np.array([0.0]))
+    if record:
+        t = record["time_s"]
+        stride = max(1, -(-t.size // MAX_VIEWER_FRAMES))
+        log_model(rec, model, record["qpos"][::stride], record["qpos_time_s"][::stride])
+        log_series(rec, "series/force_n", t, record["force_n"])
+        dt = t[1] - t[0]
+        for j, out in enumerate(record["outputs"]):
+            y = record["response"][:, j]
+            name = out.replace(":", "_")
+            log_series(rec, f"series/{name}/displacement", t, y)
+            # acceleration by central differences of the displacement sensor (second order in dt)
+            log_series(rec, f"series/{name}/acceleration_m_per_s2", t, np.gradient(np.gradient(y, dt), dt))
+    else:
+        log_model(rec, model, settled_data(model).qpos[None], np.array([0.0]))
     log_frf(rec, args.config, frf)
     rec.flush()
     if args.rerun is not None:
@@ -163,6 +183,7 @@ def cmd_run(args) -> int:
     # With a shaker in the model, drive its coil and divide by the load cell, as the real rig does.
     drive = "shaker" if _has_shaker(m) else "hub:z"
     h2 = None
+    record: dict | None = None
     try:
         if args.excitation in ("sweep", "random"):
             record_s = 1.0 / args.df  # the line spacing fixes the record (sweep) or frame (random) length
@@ -173,7 +194,9 @@ def cmd_run(args) -> int:
                 exc = BurstRandom(f_min=args.f_min, f_max=args.f_max, frame_s=record_s, n_frames=args.averages,
                                   level_n=args.level, seed=args.seed)
                 tail_s = 0.0
-            frf, h2, coh = transient(m, exc, input=drive, outputs=outputs, tail_s=tail_s, quantity=args.quantity)
+            record = {}
+            frf, h2, coh = transient(m, exc, input=drive, outputs=outputs, tail_s=tail_s, quantity=args.quantity,
+                                     record=record)
             coh = coh[:, :, None]
         elif args.excitation == "stepped-sine":
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
@@ -184,14 +207,15 @@ def cmd_run(args) -> int:
             coh = None
         else:
             exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
-            frf, coh = multisine(m, exc, input=drive, outputs=outputs, quantity=args.quantity)
+            record = {}
+            frf, coh = multisine(m, exc, input=drive, outputs=outputs, quantity=args.quantity, record=record)
             coh = coh[:, :, None]
     except (ExcitationError, StoreError) as err:
         raise UsageError(str(err)) from None
     _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
                                             "excitation": args.excitation, "level_n": args.level,
-                                            "averages": args.averages, "seed": args.seed}, h2)
-    _record(args, m, frf)
+                                            "averages": args.averages, "seed": args.seed}, h2, record)
+    _record(args, m, frf, record)
     return 0
 
 

@@ -66,6 +66,18 @@ class _Readout:
         return cls(rows_all, np.array(d0.sensordata[rows_all]), maps, rows.size, lc_w,
                    "loadcell" if input == "shaker" else input)
 
+    def keep(self, record: dict | None, state: np.ndarray, y: np.ndarray, force: np.ndarray, dt: float,
+             outputs: Sequence[str], nq: int, first_step: int = 0) -> None:
+        """Fill ``record`` (if given) with the test's time series: ``time_s``, ``force_n``,
+        ``response`` (n_step, n_out, sensors' units), ``outputs``, and the poses ``qpos``
+        (n_step, nq) at ``qpos_time_s``. rollout's state row i is the state after step i, one
+        step later than the sensors of step i, so the poses carry their own time stamps."""
+        if record is None:
+            return
+        record.update(time_s=(first_step + np.arange(y.shape[0])) * dt, force_n=np.asarray(force, float).copy(),
+                      response=y.copy(), outputs=list(outputs),
+                      qpos_time_s=state[:, 0].copy(), qpos=state[:, 1 : 1 + nq].copy())  # full-physics state: time, qpos, ...
+
     def time_series(self, sensordata: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Responses ``(n_step, n_out)`` and force ``(n_step,)`` from one trajectory's sensors."""
         raw = sensordata[:, self.rows] - self.y0
@@ -243,12 +255,14 @@ def multisine(
     quantity: str = "receptance",
     settle_periods: int = 2,
     measure_periods: int = 2,
+    record: dict | None = None,
 ) -> tuple[fbs.FRF, np.ndarray]:
     """Periodic multisine FRF (H1 at the excited bins, leakage-free) and its coherence.
 
     The first ``settle_periods`` periods let the transient from the settled state die out; the
     next ``measure_periods`` are averaged. Returns ``(FRF, coherence (n_freq, n_out))``.
-    Driving the shaker (``input="shaker"``) the force is the load-cell reading.
+    Driving the shaker (``input="shaker"``) the force is the load-cell reading. A ``record``
+    dict receives the measured periods' time series (see `_Readout.keep`).
     """
     if settle_periods < 0 or measure_periods < 1:
         raise ValueError(f"need settle_periods >= 0 and measure_periods >= 1; got {settle_periods}, {measure_periods}")
@@ -264,6 +278,7 @@ def multisine(
     _check_divergence(state, sensordata, dt, "multisine", ["multisine record"])
     keep = slice(settle_periods * n, None)
     y, force = readout.time_series(sensordata[0, keep], command[keep])
+    readout.keep(record, state[0, keep], y, force, dt, outputs, model.nq, first_step=settle_periods * n)
     s = periodic_spectra(force, y, dt, period_samples=n).at(excitation.bins())
     frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [readout.input_label], "receptance").to(quantity)
     return frf, coherence(s)
@@ -278,6 +293,7 @@ def transient(
     tail_s: float = 3.0,
     quantity: str = "receptance",
     noise: SensorNoise | None = None,
+    record: dict | None = None,
 ) -> tuple[fbs.FRF, fbs.FRF, np.ndarray]:
     """Sweep or burst-random test: H1, H2 and coherence.
 
@@ -286,7 +302,8 @@ def transient(
     response dies out, then one rectangular transform of the whole record (a sweep is not
     stationary, so Welch segments would smear it; one average gives coherence 1 by
     construction). Returns ``(H1, H2, coherence (n_freq, n_out))`` on the lines in the band.
-    Driving the shaker (``input="shaker"``) the force is the load-cell reading.
+    Driving the shaker (``input="shaker"``) the force is the load-cell reading. A ``record``
+    dict receives the whole record's time series, noise included (see `_Readout.keep`).
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
@@ -303,6 +320,7 @@ def transient(
         rng = np.random.default_rng(noise.seed)
         y = y + noise.response_rms * rng.standard_normal(y.shape)
         force = force + noise.force_rms_n * rng.standard_normal(force.shape)
+    readout.keep(record, state[0], y, force, dt, outputs, model.nq)
     if isinstance(excitation, BurstRandom):
         n = int(round(excitation.frame_s / dt))
         s = spectra(force, y, dt, segment_samples=n, overlap=0.0, window="rect")

@@ -27,7 +27,12 @@ def test_stepped_sine_matches_the_linearised_frf_and_is_deterministic():
 def test_multisine_matches_the_linearised_frf_with_unit_coherence():
     m = rig.build("assembled", excitation="virtual", friction=False)
     exc = Multisine(f_min=1.0, f_max=60.0, resolution_hz=0.5, level_n=0.05, seed=1)
-    H, coh = multisine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance", settle_periods=3)
+    record = {}
+    H, coh = multisine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance", settle_periods=3, record=record)
+    # The record keeps the two measured periods, stamped from the start of the run.
+    n = exc.period(m.opt.timestep).size
+    assert record["response"].shape == (2 * n, 2) and record["time_s"][0] == 3 * n * m.opt.timestep
+    np.testing.assert_allclose(record["qpos_time_s"], record["time_s"] + m.opt.timestep, rtol=0, atol=1e-9)
     L = rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=H.frequency_hz, quantity="accelerance")
     ratio = H.H / L.H
     assert np.abs(np.abs(ratio) - 1).max() < 0.005
@@ -49,8 +54,14 @@ def test_sweep_and_burst_random_match_the_linearised_frf():
         for H in (H1, H2):
             assert np.abs(H.H / L.H - 1).max() < tol, type(exc).__name__
         assert coh.min() > 0.999
-    again = transient(m, burst, input="hub:z", outputs=OUTPUTS, quantity="accelerance")[0]
+    record = {}
+    again = transient(m, burst, input="hub:z", outputs=OUTPUTS, quantity="accelerance", record=record)[0]
     np.testing.assert_array_equal(again.H, results[burst][0].H)
+    # The kept record is the signal the FRF came from; poses are stamped one step after the sensors.
+    np.testing.assert_allclose(record["qpos_time_s"], record["time_s"] + m.opt.timestep, rtol=0, atol=1e-9)
+    assert np.abs(record["qpos"][0] - rig.settled_data(m).qpos).max() < 1e-6
+    assert record["force_n"].shape == (burst.n_frames * 16000,) and record["response"].shape == (16000 * 6, 2)
+    np.testing.assert_array_equal(record["force_n"], burst.signal(m.opt.timestep))
 
 
 def test_response_noise_lowers_burst_random_coherence_and_biases_h2_up():

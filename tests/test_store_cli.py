@@ -7,6 +7,7 @@ import pytest
 import fbs
 from rig.cli import main
 from rig.store import StoreError, StoredFRF, provenance, read_frfs, write_frfs
+from rig.viewer import entity_paths
 
 
 def frf():
@@ -77,9 +78,16 @@ def test_linear_then_show(tmp_path, capsys):
 def test_run_random_stores_h1_h2_and_coherence(tmp_path):
     out = tmp_path / "random.h5"
     argv = ["run", "tire_only", "--option", "excitation=virtual", "--excitation", "random", "--f-min", "20",
-            "--f-max", "80", "--df", "0.5", "--level", "0.05", "--averages", "2", "--quantity", "receptance", "--out", str(out)]
+            "--f-max", "80", "--df", "0.5", "--level", "0.05", "--averages", "2", "--quantity", "receptance", "--out", str(out),
+            "--rerun", str(tmp_path / "random.rrd")]
     assert main(argv) == 0
     groups = read_frfs(out)
+    force, dt = groups["tire_only"].raw["force_n"]
+    response, _ = groups["tire_only"].raw["response"]
+    assert dt == 0.25e-3 and force.shape == (2 * 2.0 / dt,) and response.shape == (force.size, 1)
+    assert np.std(force[: force.size // 4]) > 0.04  # the burst, at its 0.05 N RMS level
+    paths = entity_paths(tmp_path / "random.rrd")
+    assert {"/series/force_n", "/series/hub_z/displacement", "/series/hub_z/acceleration_m_per_s2"} <= set(paths)
     assert set(groups) == {"tire_only", "tire_only_H2"}
     h1, h2 = groups["tire_only"], groups["tire_only_H2"]
     assert h1.frf.frequency_hz[0] == 20.0 and np.allclose(np.diff(h1.frf.frequency_hz), 0.5)
