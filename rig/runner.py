@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -284,6 +285,22 @@ def multisine(
     return frf, coherence(s)
 
 
+RINGING_LIMIT = 1e-2  # response RMS at a record's end over its overall peak: above it, leakage shows
+
+
+def _warn_if_still_ringing(y: np.ndarray, dt: float, excitation) -> None:
+    """A rectangular transform is leakage-free only if the response has died out by the end of
+    each frame (burst random) or of the record (sweep plus its tail); warn when it has not."""
+    frame = int(round(excitation.frame_s / dt)) if isinstance(excitation, BurstRandom) else y.shape[0]
+    ends = y[: y.shape[0] // frame * frame].reshape(-1, frame, y.shape[1])[:, -max(1, frame // 50) :]
+    ratio = float(np.sqrt((ends**2).mean(axis=(0, 1))).max() / max(np.abs(y).max(), np.finfo(float).tiny))
+    if ratio > RINGING_LIMIT:
+        what = "frame" if isinstance(excitation, BurstRandom) else "record (sweep plus tail)"
+        warnings.warn(f"response has not died out at the end of each {what}: {ratio:.1e} of its peak; "
+                      f"lengthen {'frame_s' if isinstance(excitation, BurstRandom) else 'tail_s'} or expect leakage",
+                      stacklevel=3)
+
+
 def transient(
     model: mujoco.MjModel,
     excitation: Sweep | BurstRandom,
@@ -316,6 +333,7 @@ def transient(
     state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
     _check_divergence(state, sensordata, dt, "transient test", [type(excitation).__name__])
     y, force = readout.time_series(sensordata[0], x)
+    _warn_if_still_ringing(y, dt, excitation)
     if noise is not None:
         rng = np.random.default_rng(noise.seed)
         y = y + noise.response_rms * rng.standard_normal(y.shape)

@@ -3,6 +3,7 @@
 import re
 
 import numpy as np
+import pytest
 
 import rig
 from rig.excitation import BurstRandom, Multisine, SteppedSine, Sweep
@@ -62,6 +63,16 @@ def test_sweep_and_burst_random_match_the_linearised_frf():
     assert np.abs(record["qpos"][0] - rig.settled_data(m).qpos).max() < 1e-6
     assert record["force_n"].shape == (burst.n_frames * 16000,) and record["response"].shape == (16000 * 6, 2)
     np.testing.assert_array_equal(record["force_n"], burst.signal(m.opt.timestep))
+
+
+def test_a_record_that_ends_before_the_response_dies_out_warns():
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    sweep = Sweep(f_min=2.0, f_max=60.0, duration_s=8.0, level_n=0.05)
+    with pytest.warns(UserWarning, match=r"not died out at the end of each record.*lengthen tail_s"):
+        transient(m, sweep, input="hub:z", outputs=OUTPUTS, tail_s=0.0)
+    short = BurstRandom(f_min=2.0, f_max=60.0, frame_s=1.0, n_frames=2, level_n=0.05, burst_fraction=0.9)
+    with pytest.warns(UserWarning, match=r"not died out at the end of each frame.*lengthen frame_s"):
+        transient(m, short, input="hub:z", outputs=OUTPUTS)
 
 
 def test_response_noise_lowers_burst_random_coherence_and_biases_h2_up():
