@@ -3,7 +3,7 @@
     rig configs
     rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine|sweep|random
-            --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S]
+            --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S] [--tail-s T]
             [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
@@ -11,8 +11,8 @@
 Bad input exits with status 2 and one line naming the bad value. `run` drives the shaker coil and
 divides by the load-cell force when the configuration has a shaker, else the ideal hub actuator
 (the force into the structure is the commanded force); `--rerun FILE.rrd` saves the
-model and the FRF for the rerun viewer, `--spawn` opens it. A sweep lasts 1/df s (plus 3 s of
-silence); random is burst random with --averages frames of 1/df s; both store H1 under CONFIG and
+model and the FRF for the rerun viewer, `--spawn` opens it. A sweep lasts 1/df s (plus --tail-s,
+default 3 s, of silence); random is burst random with --averages frames of 1/df s; both store H1 under CONFIG and
 H2 under CONFIG_H2, with coherence. A stepped
 sine checkpoints every finished batch of lines into --out; `--resume` continues from it.
 """
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -173,6 +174,8 @@ def cmd_run(args) -> int:
 
     if args.level < 0:
         raise UsageError(f"--level must be non-negative; got {args.level}")
+    if args.tail_s < 0:
+        raise UsageError(f"--tail-s must be non-negative; got {args.tail_s}")
     if args.averages < 1:
         raise UsageError(f"--averages must be a positive integer; got {args.averages}")
     options = _options(args.option)
@@ -189,7 +192,7 @@ def cmd_run(args) -> int:
             record_s = 1.0 / args.df  # the line spacing fixes the record (sweep) or frame (random) length
             if args.excitation == "sweep":
                 exc = Sweep(f_min=args.f_min, f_max=args.f_max, duration_s=record_s, level_n=args.level)
-                tail_s = 3.0
+                tail_s = args.tail_s
             else:
                 exc = BurstRandom(f_min=args.f_min, f_max=args.f_max, frame_s=record_s, n_frames=args.averages,
                                   level_n=args.level, seed=args.seed)
@@ -258,7 +261,12 @@ def cmd_export(args) -> int:
     return 0
 
 
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    return f"rig: warning: {message}\n"
+
+
 def main(argv: list[str] | None = None) -> int:
+    warnings.formatwarning = _one_line_warning  # warnings read as the CLI's own lines, not source
     parser = argparse.ArgumentParser(prog="rig", description="Virtual shaker test rig.")
     parser.add_argument("--version", action="version", version=f"rig {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -281,6 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--excitation", choices=("stepped-sine", "sweep", "multisine", "random"), required=True)
     run.add_argument("--level", type=float, default=0.1, help="force amplitude (stepped sine) or RMS (multisine), N")
     run.add_argument("--averages", type=int, default=8, help="random: number of burst frames averaged")
+    run.add_argument("--tail-s", type=float, default=3.0, help="sweep: silence after it for the response to die out, s")
     run.add_argument("--seed", type=int, default=0, help="random: seed of the burst signal")
     run.add_argument("--resume", action="store_true", help="continue an interrupted stepped sine from --out's checkpoint")
     show = sub.add_parser("show", help="table of peaks and a Bode PNG of an FRF file")

@@ -55,6 +55,7 @@ def test_foreign_truncated_and_missing_files_are_refused(tmp_path):
         (["run", "assembled", "--excitation", "stepped-sine", "--df", "0", "--out", "x.h5"], "rig: --df must be positive; got 0.0"),
         (["run", "assembled", "--excitation", "stepped-sine", "--level", "-1", "--out", "x.h5"], "rig: --level must be non-negative; got -1.0"),
         (["linear", "tire_only", "--f-max", "900", "--out", "x.h5"], "rig: --f-max 900 Hz is above what the 0.25 ms timestep resolves (500 Hz)"),
+        (["run", "assembled", "--excitation", "sweep", "--tail-s", "-1", "--out", "x.h5"], "rig: --tail-s must be non-negative; got -1.0"),
         (["show", "missing.h5"], "rig: missing.h5: no such file"),
         (["linear", "assembled", "--option", "tire", "--out", "x.h5"], "rig: --option expects key=value; got 'tire'"),
     ],
@@ -93,6 +94,21 @@ def test_run_random_stores_h1_h2_and_coherence(tmp_path):
     assert h1.frf.frequency_hz[0] == 20.0 and np.allclose(np.diff(h1.frf.frequency_hz), 0.5)
     assert h1.coherence.shape[0] == h1.frf.frequency_hz.size and h1.coherence.min() > 0.99
     np.testing.assert_allclose(np.abs(h2.frf.H), np.abs(h1.frf.H), rtol=0.02)
+
+
+def test_a_sweep_without_tail_warns_in_one_line(tmp_path):
+    """The leakage warning reaches the terminal as one `rig: warning:` line (own process, so
+    pytest's warning capture stays out of the way)."""
+    import subprocess
+    import sys
+
+    argv = ["run", "tire_only", "--option", "excitation=virtual", "--excitation", "sweep", "--f-min", "20", "--f-max", "80",
+            "--df", "1", "--level", "0.05", "--tail-s", "0", "--out", str(tmp_path / "s.h5")]
+    done = subprocess.run([sys.executable, "-c", f"from rig.cli import main; raise SystemExit(main({argv!r}))"],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.startswith("rig: warning: response has not died out at the end of each record")
+    assert done.stderr.count("\n") == 1
 
 
 def test_run_drives_the_shaker_and_divides_by_the_load_cell(tmp_path):
