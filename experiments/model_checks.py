@@ -1,5 +1,6 @@
 """Checks of the MuJoCo twin against itself, printed (issue 3): substructure additivity on the
-full hub interface, linearised modes of the assembled car, and the press test.
+full hub interface, linearised modes of the assembled car, shaker-driven and frictional stepped
+sines, and the press test.
 
     python experiments/model_checks.py
 """
@@ -49,6 +50,16 @@ def main() -> int:
         r = H.H / L.H
         print(f"shaker-driven stepped sine vs linearised measured FRF, {kw}: max |mag - 1| "
               f"{np.abs(np.abs(r) - 1).max():.2e}, max |phase| {np.degrees(np.abs(np.angle(r))).max():.3f} deg")
+    # With friction the warm start (a friction-free twin's steady state) leaves a real transient:
+    # how many settle cycles does a frictional stepped sine need? Reference: 90 cycles.
+    m = rig.build("assembled")
+    for level in (0.2, 2.0):
+        runs = {}
+        for cycles in (2, 10, 30, 90):
+            exc = SteppedSine(f_min=5.0, f_max=55.0, df=10.0, level_n=level, settle_cycles=cycles, settle_s=0.0, measure_cycles=10)
+            runs[cycles] = stepped_sine(m, exc, input="shaker", outputs=["unsprung:z", "sprung:z"], quantity="accelerance").H
+        print(f"frictional stepped sine, shaker {level} N, max |H / H(90 settle cycles) - 1| over 5-55 Hz: "
+              + ", ".join(f"{c} cycles {np.abs(runs[c] / runs[90] - 1).max():.1e}" for c in (2, 10, 30)))
     force, deflection = press_test("stock")
     print("press test: max |F / Eq141 - 1| =", f"{np.max(np.abs(force / eq141_force_n(deflection) - 1)):.4f}",
           "over", f"{force[0]:.1f}-{force[-1]:.1f} N")
