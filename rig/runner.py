@@ -322,6 +322,8 @@ def transient(
     Driving the shaker (``input="shaker"``) the force is the load-cell reading. A ``record``
     dict receives the whole record's time series, noise included (see `_Readout.keep`).
     """
+    if tail_s < 0:
+        raise ValueError(f"tail_s must be non-negative; got {tail_s}")
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
     readout = _Readout.of(model, d0, input, outputs)
