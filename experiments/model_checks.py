@@ -42,13 +42,15 @@ def main() -> int:
     from rig.linear import measured_frf
     from rig.runner import stepped_sine
 
-    exc = SteppedSine(f_min=5.0, f_max=55.0, df=10.0, level_n=0.2, settle_cycles=30, settle_s=4.0, measure_cycles=10)
-    for kw in (dict(excitation="wire"), dict(stinger="short")):
+    # Two levels through the stinger: a residue that grows with level points to amplitude
+    # dependence (the tire's piecewise-linear static curve is a suspect), not to the linearisation.
+    for kw, level in ((dict(excitation="wire"), 0.2), (dict(stinger="short"), 0.02), (dict(stinger="short"), 0.2)):
+        exc = SteppedSine(f_min=5.0, f_max=55.0, df=10.0, level_n=level, settle_cycles=30, settle_s=4.0, measure_cycles=10)
         m = rig.build("assembled", friction=False, **kw)
         H = stepped_sine(m, exc, input="shaker", outputs=["unsprung:z", "sprung:z"], quantity="accelerance")
         L = measured_frf(m, outputs=["unsprung:z", "sprung:z"], frequency_hz=exc.frequency_hz)
         r = H.H / L.H
-        print(f"shaker-driven stepped sine vs linearised measured FRF, {kw}: max |mag - 1| "
+        print(f"shaker-driven stepped sine ({level} N) vs linearised measured FRF, {kw}: max |mag - 1| "
               f"{np.abs(np.abs(r) - 1).max():.2e}, max |phase| {np.degrees(np.abs(np.angle(r))).max():.3f} deg")
     # With friction the warm start (a friction-free twin's steady state) leaves a real transient:
     # how many settle cycles does a frictional stepped sine need? Reference: 90 cycles.
