@@ -18,6 +18,7 @@ truncated file raises `StoreError` naming the file.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -86,9 +87,10 @@ def provenance(parameters: dict, *, seed: int | None = None) -> dict:
     }
 
 
-def write_frfs(path: str | os.PathLike, groups: dict[str, StoredFRF]) -> Path:
-    """Write ``groups`` to ``path`` atomically (temporary file in the same folder, then rename)."""
-    path = Path(path)
+@contextlib.contextmanager
+def _atomic_h5(path: Path):
+    """An HDF5 file with this format's header, written to a temporary file in the same folder and
+    renamed onto ``path`` only when the block finishes; on any error ``path`` is left untouched."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -96,26 +98,33 @@ def write_frfs(path: str | os.PathLike, groups: dict[str, StoredFRF]) -> Path:
         with h5py.File(tmp, "w") as h5:
             h5.attrs["format"] = FORMAT
             h5.attrs["version"] = VERSION
-            for name, item in groups.items():
-                g = h5.create_group(name)
-                frf = item.frf
-                g.create_dataset("frequency_hz", data=frf.frequency_hz)
-                g.create_dataset("H", data=frf.H)
-                if item.coherence is not None:
-                    g.create_dataset("coherence", data=np.asarray(item.coherence, float))
-                g.attrs["outputs"] = json.dumps(list(frf.outputs))
-                g.attrs["inputs"] = json.dumps(list(frf.inputs))
-                g.attrs["quantity"] = frf.quantity
-                g.attrs["units"] = fbs.UNITS[frf.quantity]
-                g.attrs["provenance"] = json.dumps(item.provenance, default=str)
-                for raw_name, (samples, timestep_s) in item.raw.items():
-                    ds = g.create_dataset(f"raw/{raw_name}", data=np.asarray(samples))
-                    ds.attrs["timestep_s"] = float(timestep_s)
+            yield h5
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_frfs(path: str | os.PathLike, groups: dict[str, StoredFRF]) -> Path:
+    """Write ``groups`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    with _atomic_h5(path) as h5:
+        for name, item in groups.items():
+            g = h5.create_group(name)
+            frf = item.frf
+            g.create_dataset("frequency_hz", data=frf.frequency_hz)
+            g.create_dataset("H", data=frf.H)
+            if item.coherence is not None:
+                g.create_dataset("coherence", data=np.asarray(item.coherence, float))
+            g.attrs["outputs"] = json.dumps(list(frf.outputs))
+            g.attrs["inputs"] = json.dumps(list(frf.inputs))
+            g.attrs["quantity"] = frf.quantity
+            g.attrs["units"] = fbs.UNITS[frf.quantity]
+            g.attrs["provenance"] = json.dumps(item.provenance, default=str)
+            for raw_name, (samples, timestep_s) in item.raw.items():
+                ds = g.create_dataset(f"raw/{raw_name}", data=np.asarray(samples))
+                ds.attrs["timestep_s"] = float(timestep_s)
     return path
 
 
@@ -155,26 +164,14 @@ def write_checkpoint(path: str | os.PathLike, name: str, frequency_hz: np.ndarra
     Unfinished lines hold zeros; ``done`` marks the finished ones. ``fingerprint`` identifies
     the test (configuration, excitation, outputs), so a resume cannot mix two tests.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as h5:
-            h5.attrs["format"] = FORMAT
-            h5.attrs["version"] = VERSION
-            g = h5.create_group(f"{name}/checkpoint")
-            g.create_dataset("frequency_hz", data=frequency_hz)
-            g.create_dataset("H", data=np.where(done[:, None, None], H, 0.0))
-            g.create_dataset("done", data=done)
-            g.attrs["outputs"] = json.dumps(list(outputs))
-            g.attrs["inputs"] = json.dumps(list(inputs))
-            g.attrs["fingerprint"] = fingerprint
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with _atomic_h5(Path(path)) as h5:
+        g = h5.create_group(f"{name}/checkpoint")
+        g.create_dataset("frequency_hz", data=frequency_hz)
+        g.create_dataset("H", data=np.where(done[:, None, None], H, 0.0))
+        g.create_dataset("done", data=done)
+        g.attrs["outputs"] = json.dumps(list(outputs))
+        g.attrs["inputs"] = json.dumps(list(inputs))
+        g.attrs["fingerprint"] = fingerprint
 
 
 def read_checkpoint(path: str | os.PathLike, name: str, fingerprint: str):
