@@ -57,6 +57,8 @@ class _Readout:
     n_response_rows: int
     load_cell_weights: np.ndarray | None
     input_label: str
+    outputs: tuple
+    nq: int
 
     @classmethod
     def of(cls, model, d0, input: str, outputs: Sequence[str]) -> "_Readout":
@@ -65,10 +67,10 @@ class _Readout:
         lc_rows, lc_w = load_cell_force_rows(model) if input == "shaker" else (np.zeros(0, int), None)
         rows_all = np.concatenate([rows, lc_rows])
         return cls(rows_all, np.array(d0.sensordata[rows_all]), maps, rows.size, lc_w,
-                   "loadcell" if input == "shaker" else input)
+                   "loadcell" if input == "shaker" else input, tuple(outputs), model.nq)
 
     def keep(self, record: dict | None, state: np.ndarray, y: np.ndarray, force: np.ndarray, dt: float,
-             outputs: Sequence[str], nq: int, first_step: int = 0) -> None:
+             first_step: int = 0) -> None:
         """Fill ``record`` (if given) with the test's time series: ``time_s``, ``force_n``,
         ``response`` (n_step, n_out, sensors' units), ``outputs``, and the poses ``qpos``
         (n_step, nq) at ``qpos_time_s``. rollout's state row i is the state after step i, one
@@ -76,8 +78,8 @@ class _Readout:
         if record is None:
             return
         record.update(time_s=(first_step + np.arange(y.shape[0])) * dt, force_n=np.asarray(force, float).copy(),
-                      response=y.copy(), outputs=list(outputs),
-                      qpos_time_s=state[:, 0].copy(), qpos=state[:, 1 : 1 + nq].copy())  # full-physics state: time, qpos, ...
+                      response=y.copy(), outputs=list(self.outputs),
+                      qpos_time_s=state[:, 0].copy(), qpos=state[:, 1 : 1 + self.nq].copy())  # full-physics state: time, qpos, ...
 
     def time_series(self, sensordata: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Responses ``(n_step, n_out)`` and force ``(n_step,)`` from one trajectory's sensors."""
@@ -247,6 +249,16 @@ def stepped_sine(
     return fbs.FRF(lines, H, outputs, [readout.input_label], "receptance").to(quantity)
 
 
+def _one_record(model, input: str, outputs: Sequence[str], command: np.ndarray, label: str, name: str):
+    """One rollout from the settled state driven by ``command`` (N, per step) on ``input``;
+    returns the readout and the trajectory's state and sensor rows, checked for divergence."""
+    d0 = settled_data(model)
+    control = command[None, :, None] * _input_weights(model, d0, input)[None, None, :]
+    state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
+    _check_divergence(state, sensordata, model.opt.timestep, label, [name])
+    return _Readout.of(model, d0, input, outputs), state, sensordata
+
+
 def multisine(
     model: mujoco.MjModel,
     excitation: Multisine,
@@ -267,19 +279,14 @@ def multisine(
     """
     if settle_periods < 0 or measure_periods < 1:
         raise ValueError(f"need settle_periods >= 0 and measure_periods >= 1; got {settle_periods}, {measure_periods}")
-    d0 = settled_data(model)
-    weights = _input_weights(model, d0, input)
-    readout = _Readout.of(model, d0, input, outputs)
     dt = model.opt.timestep
     period = excitation.period(dt)
     n = period.size
     command = np.tile(period, settle_periods + measure_periods)
-    control = command[None, :, None] * weights[None, None, :]
-    state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
-    _check_divergence(state, sensordata, dt, "multisine", ["multisine record"])
+    readout, state, sensordata = _one_record(model, input, outputs, command, "multisine", "multisine record")
     keep = slice(settle_periods * n, None)
     y, force = readout.time_series(sensordata[0, keep], command[keep])
-    readout.keep(record, state[0, keep], y, force, dt, outputs, model.nq, first_step=settle_periods * n)
+    readout.keep(record, state[0, keep], y, force, dt, first_step=settle_periods * n)
     s = periodic_spectra(force, y, dt, period_samples=n).at(excitation.bins())
     frf = fbs.FRF(s.frequency_hz, h1(s)[:, :, None], outputs, [readout.input_label], "receptance").to(quantity)
     return frf, coherence(s)
@@ -324,23 +331,18 @@ def transient(
     """
     if tail_s < 0:
         raise ValueError(f"tail_s must be non-negative; got {tail_s}")
-    d0 = settled_data(model)
-    weights = _input_weights(model, d0, input)
-    readout = _Readout.of(model, d0, input, outputs)
     dt = model.opt.timestep
     x = excitation.signal(dt)
     if isinstance(excitation, Sweep):
         x = np.concatenate([x, np.zeros(int(round(tail_s / dt)))])
-    control = x[None, :, None] * weights[None, None, :]
-    state, sensordata = mujoco.rollout.rollout(model, mujoco.MjData(model), _initial_state(model, d0)[None], control)
-    _check_divergence(state, sensordata, dt, "transient test", [type(excitation).__name__])
+    readout, state, sensordata = _one_record(model, input, outputs, x, "transient test", type(excitation).__name__)
     y, force = readout.time_series(sensordata[0], x)
     _warn_if_still_ringing(y, dt, excitation)
     if noise is not None:
         rng = np.random.default_rng(noise.seed)
         y = y + noise.response_rms * rng.standard_normal(y.shape)
         force = force + noise.force_rms_n * rng.standard_normal(force.shape)
-    readout.keep(record, state[0], y, force, dt, outputs, model.nq)
+    readout.keep(record, state[0], y, force, dt)
     if isinstance(excitation, BurstRandom):
         n = int(round(excitation.frame_s / dt))
         s = spectra(force, y, dt, segment_samples=n, overlap=0.0, window="rect")
