@@ -14,7 +14,7 @@ $(STAMP): requirements.lock pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) experiments/analytical.py
+	$(PY) experiments/tire_known.py
 
 test: $(STAMP)
 	$(PY) -m pytest -q

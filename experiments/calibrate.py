@@ -1,20 +1,26 @@
 """Calibrate the parameters the seed leaves open against its measured peaks (seed §5.3.1).
 
-Stages, each on the friction-free linearised twin (`rig.linear_frf`):
+Everything is fitted on the friction-free linearised twin, through what the rig measures
+(response per load-cell force, `rig.linear.measured_frf`), with the short stinger and one
+bearing unless said otherwise. Stages:
 
-1. Foam tire, stock and soft: the Maxwell branch of the standard linear solid. Its relaxation
-   time is held at ``omega tau = 4`` at the target frequency (the dashpot is nearly locked in
-   vibration, so the peak stays clear) and its stiffness is solved so that the tire alone peaks
-   at 47.3 Hz (stock, Fig 94) and 39.8 Hz (soft, Fig 110). The static curve (Eq 141) is not
-   touched: the press test still follows it.
-2. Bearing: the stuck linear bearing's presliding stiffness and an equivalent viscous term,
-   solved so that the assembled car (short stinger, one bearing) shows its first vertical mode
-   at 9 Hz in the sprung accelerance, heavily damped (damping ratio 0.3, chosen: Fig 77 shows a
-   barely visible bump).
-3. Report (not yet fitted): the arm and hub peaks against the seed's 13.5 / 14.7 / 16.5 Hz,
-   45-48 Hz, and 45 / 52 / 57 Hz for the suspension alone.
+1. **Tire** (stock and soft): the foam's Maxwell branch. Its relaxation time is set by
+   ``omega_tau`` at the target frequency (stage 2 fits it) and its stiffness is solved so that
+   the tire alone, wire-preloaded, peaks at 47.3 Hz (stock, Fig 94) and 39.8 Hz (soft,
+   Fig 110). The static curve (Eq 141) is not touched: the press test still follows it.
+2. **Corner, vertical**: Nelder-Mead (log parameters) over the stuck shock seal (relaxed and
+   Maxwell stiffness, Maxwell damping), the stuck bearing (presliding stiffness, equivalent
+   viscous term), the lower arm's bend stiffness and the foam's ``omega_tau``. Targets: the
+   assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs 76 and 84; the stock tire
+   alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the suspension alone on the
+   stinger peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the
+   largest bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78). During the
+   search the foam is refitted with the closed-form single-mass tire (fast); stage 1 then
+   refits it exactly and the report uses that.
+3. **Report** both eigenvalues and FRF peaks next to the seed, including the 10-20 Hz arm peaks
+   (13.5 / 14.7 / 16.5 Hz), which this stage does not fit yet.
 
-    python experiments/calibrate.py [--out DIR] [--dry-run]
+    python experiments/calibrate.py [--out DIR] [--dry-run] [--report-only] [--max-evaluations N]
 
 Writes the fitted values with their provenance to models/calibration.json (unless --dry-run)
 and a report to DIR (default results/calibrate/).
@@ -23,26 +29,44 @@ and a report to DIR (default results/calibrate/).
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import math
 import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize
 
 import rig
 import rig.assembly as assembly
 from fbs.peaks import find_peaks, peak_frequencies
+from rig.linear import measured_frf
 from rig.press import eq141_force_n, press_test
 from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
 
 TIRE_TARGETS_HZ = {"stock": 47.3, "soft": 39.8}
-OMEGA_TAU = 4.0
 FIRST_MODE_HZ = 9.0
 FIRST_MODE_ZETA = 0.3
+DOMINANT_PEAK_HZ = 46.5
+DOMINANCE_DB = 10.0
+SUSPENSION_PEAKS_HZ = (45.0, 52.0, 57.0)
 ARM_TARGETS_HZ = (13.5, 14.7, 16.5)
+#: Frequency axis of every fit (Hz).
+FIT_AXIS_HZ = np.arange(1.0, 70.0, 0.05)
+
+#: Stage 2's parameters: name -> (path in calibration.json).
+VERTICAL_KNOBS = {
+    "seal_static": ("shock_seal", "static_stiffness_n_per_m"),
+    "seal_maxwell": ("shock_seal", "maxwell_stiffness_n_per_m"),
+    "seal_damping": ("shock_seal", "maxwell_damping_n_s_per_m"),
+    "bearing_stiffness": ("bearing", "presliding_stiffness_n_per_m"),
+    "bearing_damping": ("bearing", "presliding_damping_n_s_per_m"),
+    "lca_bend": ("arm_joints", "lca_bend", "stiffness_n_m_per_rad"),
+    "omega_tau": ("tire_stock", "omega_tau_at_peak"),
+}
 
 
 class Calibration:
@@ -62,87 +86,193 @@ class Calibration:
     def changed(self):
         assembly.assembled_statics.cache_clear()
 
+    def get(self, path):
+        d = self.data
+        for k in path:
+            d = d[k]
+        return d
 
+    def set(self, path, value):
+        d = self.data
+        for k in path[:-1]:
+            d = d[k]
+        d[path[-1]] = float(value)
+
+
+# ----------------------------------------------------------------------------- stage 1: tire
 def tire_alone_peak(cal: Calibration, tire: str, f) -> float:
+    """Peak (Hz) of the wire-preloaded tire alone, response per load-cell force (Fig 94)."""
     cal.changed()
-    m = rig.build("tire_only", tire=tire, excitation="virtual")
-    H = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance")
-    peaks = find_peaks(f, H.response("hub:z", "hub:z"))
+    m = rig.build("tire_only", tire=tire)
+    H = measured_frf(m, outputs=["hub:z"], frequency_hz=f)
+    peaks = find_peaks(f, H.response("hub:z", "loadcell"))
     return max(peaks, key=lambda p: p.magnitude_db).frequency_hz if peaks else float("nan")
 
 
-def fit_tire(cal: Calibration, tire: str) -> dict:
-    target = TIRE_TARGETS_HZ[tire]
-    w = 2 * math.pi * target
-    f = np.arange(0.5 * target, 2.0 * target, 0.01)
+def _set_maxwell(cal: Calibration, tire: str, k1: float, omega_tau: float) -> None:
     entry = cal.data[f"tire_{tire}"]
+    entry["maxwell_stiffness_n_per_m"] = float(k1)
+    entry["maxwell_damping_n_s_per_m"] = float(omega_tau * k1 / (2 * math.pi * TIRE_TARGETS_HZ[tire]))
+    entry["omega_tau_at_peak"] = float(omega_tau)
+
+
+def fit_tire(cal: Calibration, tire: str, omega_tau: float) -> dict:
+    target = TIRE_TARGETS_HZ[tire]
+    f = np.arange(0.5 * target, 2.0 * target, 0.01)
 
     def residual(k1):
-        entry["maxwell_stiffness_n_per_m"] = k1
-        entry["maxwell_damping_n_s_per_m"] = OMEGA_TAU * k1 / w
+        _set_maxwell(cal, tire, k1, omega_tau)
         return tire_alone_peak(cal, tire, f) - target
 
-    k1 = brentq(residual, 5e3, 5e4, xtol=1.0)
-    residual(k1)
-    return {"maxwell_stiffness_n_per_m": round(k1, 1), "maxwell_damping_n_s_per_m": round(OMEGA_TAU * k1 / w, 3),
+    start = closed_form_maxwell(tire, omega_tau, tire_tangent(cal, tire), assembly.WHEEL_ASSEMBLY_MASS_KG)
+    k1 = brentq(residual, 0.6 * start, 1.6 * start, xtol=1.0)
+    _set_maxwell(cal, tire, k1, omega_tau)
+    return {"maxwell_stiffness_n_per_m": round(k1, 1), "omega_tau_at_peak": omega_tau,
+            "maxwell_damping_n_s_per_m": round(cal.data[f"tire_{tire}"]["maxwell_damping_n_s_per_m"], 3),
             "peak_hz": tire_alone_peak(cal, tire, f)}
 
 
-def first_mode(cal: Calibration):
-    """(frequency Hz, damping ratio) of the mode with the largest sprung-mass share below 20 Hz."""
+def closed_form_maxwell(tire: str, omega_tau: float, tangent_n_per_m: float, mass_kg: float) -> float:
+    """Maxwell stiffness putting a single mass on the standard linear solid at the target peak.
+
+    A fast stand-in for stage 1 during the search (the wheel on its foam, vertical only)."""
+    target = TIRE_TARGETS_HZ[tire]
+    w0 = 2 * math.pi * target
+    f = np.arange(0.4 * target, 2.0 * target, 0.01)
+    w = 2 * math.pi * f
+
+    def residual(k1):
+        tau = omega_tau / w0
+        K = tangent_n_per_m + k1 * 1j * w * tau / (1 + 1j * w * tau)
+        return f[np.argmax(np.abs(w**2 / (K - w**2 * mass_kg)))] - target
+
+    return brentq(residual, 1e3, 1e6, xtol=1.0)
+
+
+def tire_tangent(cal: Calibration, tire: str) -> float:
+    """Small-amplitude static stiffness (N/m) of the tire at its preload: the active ramp's slope."""
     cal.changed()
-    m = rig.build("assembled", stinger="short", friction=False)
+    m = rig.build("tire_only", tire=tire, excitation="virtual")
+    d = assembly.settled_data(m)
+    mujoco.mj_forward(m, d)
+    k = 0.0
+    for t in assembly._tendon_ids(m, "tire/static_"):
+        if d.ten_length[t] < m.tendon_lengthspring[t, 0]:
+            k += m.tendon_stiffness[t]
+    return float(k)
+
+
+# ----------------------------------------------------------------------------- stage 2: corner
+def reference_friction(cal: Calibration) -> float:
+    """Bearing friction force (N) of the assembled car on one bearing, short stinger: the state
+    the presliding terms are fitted in (`rig.assembly.stick` scales them with friction force)."""
+    cal.changed()
+    m = rig.build("assembled", stinger="short")
+    return float(m.dof_frictionloss[m.jnt_dofadr[assembly._id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]])
+
+
+
+def modes(m: mujoco.MjModel) -> list[tuple[float, float, float]]:
+    """(natural frequency Hz, damping ratio, bearing share) of each mode below 70 Hz."""
     ss = rig.linearize(m)
     lam, V = np.linalg.eig(ss.A)
     s = np.log(lam.astype(complex)) / ss.timestep
-    bearing = m.jnt_dofadr[assembly._id(m, assembly.mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    best = None
+    b = m.jnt_dofadr[assembly._id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    out = []
     for k in range(s.size):
-        fk = abs(s[k].imag) / (2 * math.pi)
-        if s[k].imag <= 0 or not 1.0 < fk < 20.0:
-            continue
-        share = abs(V[bearing, k]) / np.linalg.norm(V[: m.nv, k])
-        if best is None or share > best[0]:
-            best = (share, abs(s[k]) / (2 * math.pi), -s[k].real / abs(s[k]))
-    return best[1], best[2]
+        fk = abs(s[k]) / (2 * math.pi)
+        if s[k].imag > 0 and fk < 70.0:
+            out.append((fk, -s[k].real / abs(s[k]), abs(V[b, k]) / np.linalg.norm(V[: m.nv, k])))
+    return sorted(out)
 
 
-def fit_bearing(cal: Calibration) -> dict:
-    b = cal.data["bearing"]
-    m_s = 1.257
-
-    def set_k(k):
-        b["presliding_stiffness_n_per_m"] = k
-        b["presliding_damping_n_s_per_m"] = 2 * FIRST_MODE_ZETA * math.sqrt(k * m_s)
-
-    def residual(k):
-        set_k(k)
-        return first_mode(cal)[0] - FIRST_MODE_HZ
-
-    k = brentq(residual, 500.0, 8e3, xtol=1.0)
-    set_k(k)
-    f_hz, zeta = first_mode(cal)
-    return {"presliding_stiffness_n_per_m": round(k, 1), "presliding_damping_n_s_per_m": round(b["presliding_damping_n_s_per_m"], 3),
-            "first_mode_hz": f_hz, "first_mode_damping_ratio": zeta}
+def first_vertical(mode_list):
+    low = [q for q in mode_list if q[0] < 25.0]
+    return max(low, key=lambda q: q[2]) if low else (float("nan"), float("nan"), 0.0)
 
 
-def peaks_report(cal: Calibration, out: Path) -> dict:
+def hub_response(cal: Calibration, config: str, **options) -> np.ndarray:
     cal.changed()
-    f = np.arange(1.0, 60.0, 0.02)
+    m = rig.build(config, friction=False, **options)
+    return m, measured_frf(m, outputs=["hub:z"], frequency_hz=FIT_AXIS_HZ).response("hub:z", "loadcell")
+
+
+def evaluate(cal: Calibration) -> dict:
+    f = FIT_AXIS_HZ
+    m, H = hub_response(cal, "assembled", stinger="short")
+    _, S = hub_response(cal, "suspension_only", support="stinger", stinger="short")
+    asm = [(p.frequency_hz, p.magnitude_db) for p in find_peaks(f, H)]
+    return {
+        "assembled_peaks": asm,
+        "level_15_hz_db": float(20 * np.log10(abs(H[np.argmin(abs(f - 15.0))]))),
+        "suspension_peaks": [(p.frequency_hz, p.magnitude_db) for p in find_peaks(f, S)],
+        "modes": modes(m),
+    }
+
+
+def _match(peaks, targets, lo, hi) -> float:
+    found = [x for x, _ in peaks if lo <= x <= hi]
+    return sum(min([abs(x / t - 1) for x in found] + [0.3]) ** 2 for t in targets)
+
+
+def vertical_cost(r: dict) -> float:
+    top = max(r["assembled_peaks"], key=lambda q: q[1], default=None)
+    if top is None or top[0] < 30.0:
+        e = 0.09 + 1.0
+    else:
+        e = (top[0] / DOMINANT_PEAK_HZ - 1) ** 2 + 0.01 * max(0.0, DOMINANCE_DB - (top[1] - r["level_15_hz_db"])) ** 2
+    e += _match(r["suspension_peaks"], SUSPENSION_PEAKS_HZ, 30.0, 60.0)
+    f1, z1, _ = first_vertical(r["modes"])
+    return e + 0.5 * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
+
+
+def fit_vertical(cal: Calibration, max_evaluations: int) -> dict:
+    tangent = tire_tangent(cal, "stock")
+    mass = assembly.WHEEL_ASSEMBLY_MASS_KG
+    names = list(VERTICAL_KNOBS)
+    best = {"cost": math.inf}
+
+    def apply(z):
+        for name, v in zip(names, np.exp(z)):
+            cal.set(VERTICAL_KNOBS[name], v)
+        ot = cal.data["tire_stock"]["omega_tau_at_peak"]
+        _set_maxwell(cal, "stock", closed_form_maxwell("stock", ot, tangent, mass), ot)
+
+    def cost(z):
+        apply(z)
+        try:
+            c = vertical_cost(evaluate(cal))
+        except (RuntimeError, ValueError) as exc:  # a parameter set that does not settle
+            print(f"  rejected: {exc}", flush=True)
+            return 10.0
+        if c < best["cost"]:
+            best.update(cost=c, z=z.copy())
+            print(f"  cost {c:.4f}: " + ", ".join(f"{n} {v:.4g}" for n, v in zip(names, np.exp(z))), flush=True)
+        return c
+
+    z0 = np.log([cal.get(VERTICAL_KNOBS[n]) for n in names])
+    minimize(cost, z0, method="Nelder-Mead", options=dict(maxfev=max_evaluations, xatol=1e-3, fatol=1e-6))
+    apply(best["z"])
+    return {n: float(v) for n, v in zip(names, np.exp(best["z"]))} | {"cost": best["cost"]}
+
+
+# ----------------------------------------------------------------------------- report
+def peaks_report(cal: Calibration, out: Path) -> dict:
+    f = FIT_AXIS_HZ
     res = {}
     curves = []
-    for label, kw in (("short stinger, 1 bearing", dict(stinger="short")), ("short stinger, 2 bearings", dict(stinger="short", bearings=2)),
-                      ("wire", dict(excitation="wire"))):
-        m = rig.build("assembled", friction=False, **kw)
-        H = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z", "sprung:z"], frequency_hz=f, quantity="accelerance")
-        res[label] = {"hub_peaks_hz": peak_frequencies(f, H.response("hub:z", "hub:z")),
-                      "sprung_peaks_hz": peak_frequencies(f, H.response("sprung:z", "hub:z"))}
-        curves.append(Curve(f, H.response("hub:z", "hub:z"), f"assembled, {label}"))
-    m = rig.build("suspension_only", stinger="short", friction=False)
-    H = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, quantity="accelerance")
-    res["suspension alone on the stinger"] = {"hub_peaks_hz": peak_frequencies(f, H.response("hub:z", "hub:z"))}
-    curves.append(Curve(f, H.response("hub:z", "hub:z"), "suspension alone (stinger)", "--"))
-    bode_figure(out / "calibrated_hub_accelerance.png", curves, title="Linearised hub accelerance after calibration",
+    for label, config, kw in (
+        ("short stinger, 1 bearing", "assembled", dict(stinger="short")),
+        ("short stinger, 2 bearings", "assembled", dict(stinger="short", bearings=2)),
+        ("wire", "assembled", dict(excitation="wire")),
+        ("suspension alone on the stinger", "suspension_only", dict(support="stinger", stinger="short")),
+    ):
+        m, H = hub_response(cal, config, **kw)
+        f1, z1, _ = first_vertical(modes(m))
+        res[label] = {"hub_peaks_hz": peak_frequencies(f, H), "first_vertical_mode_hz": f1, "first_vertical_damping_ratio": z1,
+                      "modes_hz": [round(q[0], 2) for q in modes(m)]}
+        curves.append(Curve(f, H, label, "--" if config == "suspension_only" else "-"))
+    bode_figure(out / "calibrated_hub_accelerance.png", curves, title="Linearised hub accelerance per load-cell force after calibration",
                 ylabel="accelerance (1/kg)")
     return res
 
@@ -151,44 +281,62 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=default_out_dir("calibrate"))
     parser.add_argument("--dry-run", action="store_true", help="do not rewrite models/calibration.json")
+    parser.add_argument("--report-only", action="store_true", help="fit nothing: report the current calibration")
+    parser.add_argument("--max-evaluations", type=int, default=250, help="stage 2 budget (about 3 s each)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary: dict = {}
     with Calibration() as cal:
-        for tire in ("stock", "soft"):
-            print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
-            fit = fit_tire(cal, tire)
-            summary[f"tire_{tire}"] = fit
-            cal.data["provenance"][f"tire_{tire}"] = (
-                f"experiments/calibrate.py stage 1: Maxwell branch with omega tau = {OMEGA_TAU} at "
-                f"{TIRE_TARGETS_HZ[tire]} Hz, stiffness solved for the tire-alone peak (seed Fig "
-                f"{'94' if tire == 'stock' else '110'}); tread stiffness nominal"
+        if not args.report_only:
+            cal.data["bearing"]["reference_friction_n"] = reference_friction(cal)
+            print("stage 2: corner, vertical targets ...", flush=True)
+            summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations)
+            cal.data["provenance"]["shock_seal"] = cal.data["provenance"]["bearing"] = (
+                "experiments/calibrate.py stage 2: Nelder-Mead on the linearised twin against the dominant assembled peak "
+                f"({DOMINANT_PEAK_HZ} Hz), the suspension-alone peaks {SUSPENSION_PEAKS_HZ} Hz and the first vertical mode "
+                f"({FIRST_MODE_HZ} Hz, damping ratio {FIRST_MODE_ZETA}); two bearings scale the bearing terms by 0.057 / 0.013"
             )
-        print("stage 2: bearing presliding stiffness ...", flush=True)
-        summary["bearing"] = fit_bearing(cal)
-        cal.data["provenance"]["bearing"] = (
-            f"experiments/calibrate.py stage 2: first vertical mode at {FIRST_MODE_HZ} Hz with damping "
-            f"ratio {FIRST_MODE_ZETA} (seed Figs 76-78), short stinger, one bearing; two bearings scale "
-            "both terms by 0.057 / 0.013"
-        )
-        print("stage 3: peaks with the fitted values ...", flush=True)
+            omega_tau = cal.data["tire_stock"]["omega_tau_at_peak"]
+            for tire in ("stock", "soft"):
+                print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
+                summary[f"tire_{tire}"] = fit_tire(cal, tire, omega_tau)
+                cal.data["provenance"][f"tire_{tire}"] = (
+                    f"experiments/calibrate.py stage 1: Maxwell branch with omega tau = {omega_tau:.4g} at "
+                    f"{TIRE_TARGETS_HZ[tire]} Hz (stage 2), stiffness solved for the wire-preloaded tire-alone peak (seed Fig "
+                    f"{'94' if tire == 'stock' else '110'}); tread stiffness nominal"
+                )
+        else:
+            for tire in ("stock", "soft"):
+                target = TIRE_TARGETS_HZ[tire]
+                summary[f"tire_{tire}"] = {"peak_hz": tire_alone_peak(cal, tire, np.arange(0.5 * target, 2.0 * target, 0.01))}
+        print("stage 3: report ...", flush=True)
+        cal.changed()
+        result = evaluate(cal)
+        summary["vertical_cost"] = vertical_cost(result)
         summary["peaks"] = peaks_report(cal, args.out)
         force, deflection = press_test("stock")
         summary["press_test_max_rel_error"] = float(np.max(np.abs(force / eq141_force_n(deflection) - 1)))
-        if not args.dry_run:
-            path = assembly.CALIBRATION_FILE
-            path.write_text(json.dumps(cal.data, indent=2) + "\n")
-            print(f"wrote {path}")
+        if not (args.dry_run or args.report_only):
+            assembly.CALIBRATION_FILE.write_text(json.dumps(cal.data, indent=2) + "\n")
+            print(f"wrote {assembly.CALIBRATION_FILE}")
     write_summary(args.out, summary)
-    p = summary["peaks"]["short stinger, 1 bearing"]["hub_peaks_hz"]
+    one = summary["peaks"]["short stinger, 1 bearing"]
+    two = summary["peaks"]["short stinger, 2 bearings"]
+    susp = summary["peaks"]["suspension alone on the stinger"]["hub_peaks_hz"]
+    top = max(result["assembled_peaks"], key=lambda q: q[1], default=(float("nan"), 0.0))
+    arm = [x for x in one["hub_peaks_hz"] if 10 <= x <= 20]
     rows = [
         ("stock tire alone peak (Hz)", 47.3, summary["tire_stock"]["peak_hz"], rel_dev(summary["tire_stock"]["peak_hz"], 47.3)),
         ("soft tire alone peak (Hz)", 39.8, summary["tire_soft"]["peak_hz"], rel_dev(summary["tire_soft"]["peak_hz"], 39.8)),
-        ("first vertical mode (Hz)", 9.0, summary["bearing"]["first_mode_hz"], rel_dev(summary["bearing"]["first_mode_hz"], 9.0)),
-        ("assembled hub peaks, 10-20 Hz (Hz)", "13.5, 14.7, 16.5", [x for x in p if 10 <= x <= 20] or "none", "not yet fitted"),
-        ("assembled dominant peak (Hz)", "~45-48", [x for x in p if x > 30] or "none", "not yet fitted"),
-        ("suspension alone peaks (Hz)", "45, 52, 57", summary["peaks"]["suspension alone on the stinger"]["hub_peaks_hz"], "not yet fitted"),
+        ("first vertical mode, 1 bearing (Hz)", FIRST_MODE_HZ, round(one["first_vertical_mode_hz"], 2), rel_dev(one["first_vertical_mode_hz"], FIRST_MODE_HZ)),
+        ("its damping ratio", FIRST_MODE_ZETA, round(one["first_vertical_damping_ratio"], 3), ""),
+        ("first vertical mode, 2 bearings (Hz)", "vanishes", round(two["first_vertical_mode_hz"], 2),
+         f"damping ratio {two['first_vertical_damping_ratio']:.3f}"),
+        ("dominant assembled peak (Hz)", "near 45", round(top[0], 2), f"{top[1] - result['level_15_hz_db']:.1f} dB above the 15 Hz level"),
+        ("assembled peaks, 10-20 Hz (Hz)", ", ".join(map(str, ARM_TARGETS_HZ)), arm or "none", "not fitted yet"),
+        ("suspension alone peaks, 30-60 Hz (Hz)", ", ".join(map(str, SUSPENSION_PEAKS_HZ)), [x for x in susp if 30 <= x <= 60] or "none", ""),
+        ("assembled modes below 70 Hz (Hz)", "", one["modes_hz"], "eigenvalues of the linearised twin"),
         ("press test max relative error", "< 3 %", f"{100 * summary['press_test_max_rel_error']:.2f} %", ""),
     ]
     write_report(args.out, "Calibration against the seed's measured peaks", rows)

@@ -206,25 +206,8 @@ def _add_spatial(spec, name, sites, *, stiffness, damping=0.0, springlength=None
 #: pose: 0.824, measured from the linearised assembled car (d len:coilover / d(hub z - sprung z)).
 MOTION_RATIO = 0.824
 
-#: Stiffness-proportional damping (s) added to every compliant arm joint (zeta = beta w / 2:
-#: 0.5 % at 15 Hz). Zero: extra damping made the fast arm-hub modes less stable, not more.
-ARM_BETA_S = 0.0
-
-#: Unsprung mass of Table 4, the reference for the arm joints' nominal frequencies.
+#: Unsprung mass of Table 4.
 UNSPRUNG_MASS_KG = 0.848
-
-
-def arm_joint_reference_inertia(pos, axis) -> float:
-    """Reference inertia (kg m^2) that turns an arm joint's nominal frequency into stiffness.
-
-    It is the unsprung mass placed at the hub centre, swinging about the joint axis:
-    ``m_us |(hub - pos) x e|^2``. So ``frequency_hz`` is the frequency at which the unsprung mass
-    would swing on that compliant joint alone: a directly settable, physically sized number
-    (the arm segments' own inertia is far smaller than what the joint carries).
-    """
-    e = np.asarray(axis, float) / np.linalg.norm(axis)
-    r = WHEEL_CENTRE - np.asarray(pos, float)
-    return float(UNSPRUNG_MASS_KG * np.linalg.norm(np.cross(r, e)) ** 2)
 
 
 # ----------------------------------------------------------------------------- assembly
@@ -237,12 +220,12 @@ def _attach(parent_body: mujoco.MjsBody, child: mujoco.MjSpec, body: str, prefix
 
 def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     corner = _spec("corner.xml")
+    # Compliant arm joints: rotational stiffness and damping set directly (the calibrated
+    # values in models/calibration.json).
     for name, p in calib["arm_joints"].items():
         j = corner.joint(name)
-        I = arm_joint_reference_inertia(j.pos, j.axis)
-        k = (2 * math.pi * p["frequency_hz"]) ** 2 * I
-        j.stiffness = [k, 0.0, 0.0]
-        j.damping = [2 * p["damping_ratio"] * math.sqrt(k * I) + ARM_BETA_S * k, 0.0, 0.0]
+        j.stiffness = [float(p["stiffness_n_m_per_rad"]), 0.0, 0.0]
+        j.damping = [float(p["damping_n_m_s_per_rad"]), 0.0, 0.0]
     joints = calib.get("corner", {})
     if "ubj_stiffness_n_per_m" in joints:  # per axis, shared by each opposed pair
         for a in "xyz":
@@ -261,6 +244,8 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     # (refined by the settle loop in build()).
     L_design = float(np.linalg.norm(_site_pos(corner, "shock_top") - _site_pos(corner, "shock_bottom")))
     coil.springlength = [L_design + 12.6 / options["spring_rate_n_per_m"], L_design + 12.6 / options["spring_rate_n_per_m"]]
+    if options["damper"] == "emptied":
+        _add_shock_seal(corner)
     # The axle bolt end on the hub carrier, for driving the suspension without its wheel.
     site = corner.body("upright").add_site()
     site.name = "axle_end"
@@ -268,6 +253,54 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     _attach(spec.body("bearing_plate"), corner, "chassis", "corner/")
     for axis in ("x", "y", "z", "rx", "ry", "rz"):
         spec.actuator(f"corner/f:hub:{axis}").refsite = "corner_frame"
+
+
+SEAL_NODE_MASS_KG = 0.001
+
+
+def _add_shock_seal(corner: mujoco.MjSpec) -> None:
+    """The emptied shock's dry seal, stuck: a standard linear solid along the shock axis.
+
+    With the oil drained for the tests (§5.3.1) the shaft's O-rings run dry, and dry seal
+    friction holds the shaft at a shaker's small amplitudes; what is left is the O-ring
+    rubber's presliding shear compliance, viscoelastic like the foam. So the coil-over acts as
+    a strut that is soft at the first vertical mode and stiff at the arm modes, and the lower
+    arm flexes about the shock mount instead (Fig 97). Elements (values set by `rig.build`
+    once the corner has settled, so they carry no static load): a relaxed spring between the
+    shock's ends and a Maxwell branch, a spring from the shaft to a 1 g node that slides along
+    the shock axis in the shock body, damped against it.
+    """
+    top, bottom = _site_pos(corner, "shock_top"), _site_pos(corner, "shock_bottom")
+    axis = (bottom - top) / np.linalg.norm(bottom - top)
+    node = corner.body("chassis").add_body()
+    node.name = "seal_node"
+    node.mass = SEAL_NODE_MASS_KG
+    node.pos = list(top)
+    node.inertia = [1e-9, 1e-9, 1e-9]
+    node.explicitinertial = True
+    node.gravcomp = 1.0  # weightless: nothing holds it before the seal is set
+    j = node.add_joint()
+    j.name = "seal_node"
+    j.type = mujoco.mjtJoint.mjJNT_SLIDE
+    j.axis = list(axis)
+    site = node.add_site()
+    site.name = "seal_node"
+    for name, sites in (("seal_static", ["shock_bottom", "shock_top"]), ("seal_maxwell", ["shock_bottom", "seal_node"])):
+        _add_spatial(corner, name, sites, stiffness=0.0, rgba=(0, 0, 0, 0))
+
+
+def _set_shock_seal(m: mujoco.MjModel, d: mujoco.MjData, calib: dict) -> None:
+    """Give the stuck seal (if any) its stiffness and damping, centred on the state ``d``."""
+    node = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "corner/seal_node")
+    if node < 0:
+        return
+    mujoco.mj_forward(m, d)
+    sc = calib["shock_seal"]
+    for name, k in (("seal_static", sc["static_stiffness_n_per_m"]), ("seal_maxwell", sc["maxwell_stiffness_n_per_m"])):
+        t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, f"corner/{name}")
+        m.tendon_stiffness[t] = k
+        m.tendon_lengthspring[t, :] = d.ten_length[t]
+    m.dof_damping[m.jnt_dofadr[node]] = sc["maxwell_damping_n_s_per_m"]
 
 
 TIRE_SIDES = ("left", "right")
@@ -733,24 +766,40 @@ def build(config: str, **overrides) -> mujoco.MjModel:
     _initial_preloads(m, targets)
     d = _solve_preloads(m, config, targets)
     bearing = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
-    dof = m.jnt_dofadr[bearing] if bearing >= 0 else -1
-    if bearing < 0:
-        pass
-    elif options.get("friction", True):
+    if bearing >= 0:
         normal = bearing_normal_load(m, d, calib["bearing"]["length_m"])
-        m.dof_frictionloss[dof] = BEARING_MU[options["bearings"]] * normal
-    else:
-        # Linear twin: the stuck bearing's presliding stiffness and an equivalent viscous term,
-        # scaled with the friction coefficient for two bearings.
-        b = calib["bearing"]
-        scale = BEARING_MU[options.get("bearings", 1)] / BEARING_MU[1]
-        m.jnt_stiffness[bearing] = b["presliding_stiffness_n_per_m"] * scale
-        m.qpos_spring[m.jnt_qposadr[bearing]] = d.qpos[m.jnt_qposadr[bearing]]
-        m.dof_damping[dof] = b["presliding_damping_n_s_per_m"] * scale
+        m.dof_frictionloss[m.jnt_dofadr[bearing]] = BEARING_MU[options["bearings"]] * normal
+    _set_shock_seal(m, d, calib)
+    if not options.get("friction", True):
+        stick(m, d, calib)
     m.key_qpos[0] = d.qpos
     if m.na:
         m.key_act[0] = d.act
     return m
+
+
+def stick(m: mujoco.MjModel, d: mujoco.MjData, calib: dict | None = None) -> None:
+    """Turn ``m`` into its friction-free twin about the state ``d``, in place.
+
+    The bearing's Coulomb friction is taken as stuck at the test's small amplitudes and replaced
+    by its presliding stiffness and an equivalent viscous term (models/calibration.json, given
+    for ``reference_friction_n``, the friction force of the assembled car on one bearing),
+    centred on ``d`` so the settled state stays an equilibrium. The shock seal is stuck in both
+    models already.
+    """
+    calib = load_calibration() if calib is None else calib
+    bearing = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
+    if bearing >= 0 and m.dof_frictionloss[m.jnt_dofadr[bearing]] > 0:
+        dof = m.jnt_dofadr[bearing]
+        b = calib["bearing"]
+        # A stuck ball bearing creeps a fixed presliding distance before it slides, so its
+        # presliding stiffness and damping scale with its friction force (two bearings, or a
+        # larger tilting load, hold harder; the bare plate, loaded by nothing, is free).
+        scale = m.dof_frictionloss[dof] / b["reference_friction_n"]
+        m.jnt_stiffness[bearing] = b["presliding_stiffness_n_per_m"] * scale
+        m.qpos_spring[m.jnt_qposadr[bearing]] = d.qpos[m.jnt_qposadr[bearing]]
+        m.dof_damping[dof] = b["presliding_damping_n_s_per_m"] * scale
+    m.dof_frictionloss[:] = 0.0
 
 
 @dataclass(frozen=True)

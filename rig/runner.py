@@ -21,7 +21,7 @@ import numpy as np
 
 import fbs
 
-from .assembly import settled_data
+from .assembly import settled_data, stick
 from .excitation import BurstRandom, Multisine, SteppedSine, Sweep
 from .frf import coherence, demodulate, h1, h2, periodic_spectra, spectra
 from .linear import _input_weights, _output_rows, linearize, load_cell_force_rows
@@ -142,11 +142,12 @@ def _steady_states(model: mujoco.MjModel, d0: mujoco.MjData, weights: np.ndarray
 
     For ``u_k = level sin(w k T) = Re(U z^k)`` with ``U = -j level``, the discrete twin's steady
     state is ``x_k = Re(X z^k)``, ``X = (z I - A)^-1 B U``; the run starts at ``x_0 = Re(X)``
-    about the equilibrium. Friction is left out of the twin; whatever the twin misses (friction,
-    nonlinearity) is an ordinary transient that the settle cycles let decay.
+    about the equilibrium. The twin holds every dry-friction element stuck
+    (`rig.assembly.stick`); whatever it misses (sliding, nonlinearity) is an ordinary transient
+    that the settle cycles let decay.
     """
     twin = model.__copy__()
-    twin.dof_frictionloss[:] = 0.0
+    stick(twin, d0)
     ss = linearize(twin, d0)
     nv = model.nv
     Bu = ss.B @ weights

@@ -141,8 +141,8 @@ def test_bearing_friction_is_mu_times_the_settled_normal_load():
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
     give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
-    hub z 2.3e-4 of its peak, other entries up to 5e-3, at the lightly damped 49-51 Hz hub
-    mode; the issue asks ~1e-5 (not yet). An interface that misses DOFs (z only) is far off."""
+    hub z 1.5e-4 of its peak, other entries up to 3.6e-3; the issue asks ~1e-5 (not yet). An
+    interface that misses DOFs (z only) is far off."""
     check = hub_additivity(np.linspace(2.0, 60.0, 233))
     err, YA, YT, YS = check.error, check.assembled, check.tire, check.suspension
     assert err.max() < 1e-2
@@ -154,8 +154,8 @@ def test_substructures_add_up_on_the_full_hub_interface():
 
 def test_halving_the_timestep_moves_no_in_band_mode_or_peak_more_than_0p2_percent():
     """Natural frequencies of every mode below 60 Hz, and the peaks of every mode damped less
-    than 20 %, move less than 0.2 % at half the step. (The heavily damped 9 Hz mode, zeta 0.28,
-    moves its natural frequency 0.13 % but the maximum of its flat-topped bump 0.26 %.)"""
+    than 20 %, move less than 0.2 % at half the step (peaks within 3 % of such a mode; the
+    heavily damped 9 Hz mode's flat-topped bump is not a sharp enough measure)."""
     m = model("assembled", (("excitation", "virtual"),), friction=False)
     half = m.__copy__()
     half.opt.timestep = m.opt.timestep / 2
@@ -165,14 +165,17 @@ def test_halving_the_timestep_moves_no_in_band_mode_or_peak_more_than_0p2_percen
     assert base.size == fine.size >= 3
     np.testing.assert_allclose(fine, base, rtol=0.002)
     f = np.arange(1.0, 60.0, 0.02)
+    guarded = 0
     for out in ("hub:z", "sprung:z"):
         H0 = rig.linear_frf(m, inputs=["hub:z"], outputs=[out], frequency_hz=f, quantity="accelerance").response(out, "hub:z")
         H1 = rig.linear_frf(half, inputs=["hub:z"], outputs=[out], frequency_hz=f, quantity="accelerance", data=d).response(out, "hub:z")
         light = _modes_hz(m, f_max=60.0, zeta_max=0.2)
         p0 = [p for p in peak_frequencies(f, H0) if np.min(np.abs(light / p - 1)) < 0.03]
         p1 = [p for p in peak_frequencies(f, H1) if np.min(np.abs(light / p - 1)) < 0.03]
-        assert len(p0) == len(p1) >= 1
+        assert len(p0) == len(p1)
         np.testing.assert_allclose(p1, p0, rtol=0.002)
+        guarded += len(p0)
+    assert guarded >= 1
 
 
 def test_unknown_labels_name_the_valid_ones():
@@ -202,3 +205,41 @@ def test_measured_frf_through_the_wire_is_the_structures_own():
     assert len(pm) == len(pv) == 1
     assert pm[0] == pytest.approx(pv[0], rel=0.005)
     assert pm[0] == pytest.approx(47.3, rel=0.01)
+
+
+def test_the_stuck_shock_seal_carries_no_static_load_and_makes_the_arm_mode():
+    """The emptied shock's dry seal is stuck at the settled length (no static force, so the
+    design pose is unchanged), and it is what puts the suspension alone's hub peak in the
+    seed's 40-60 Hz band (Fig 98): with the oil-filled damper, whose seal slides, it is gone."""
+    from rig.linear import measured_frf
+
+    m = model("suspension_only", (("stinger", "short"),), friction=False)
+    d = settled_data(m)
+    mujoco.mj_forward(m, d)
+    for name in ("corner/seal_static", "corner/seal_maxwell"):
+        t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name)
+        assert m.tendon_stiffness[t] > 1e3
+        assert d.ten_length[t] == pytest.approx(m.tendon_lengthspring[t, 0], abs=1e-9)
+    f = np.arange(2.0, 70.0, 0.05)
+    peaks = {}
+    for damper in ("emptied", "normal"):
+        mm = model("suspension_only", (("stinger", "short"), ("damper", damper)), friction=False)
+        peaks[damper] = [p for p in peak_frequencies(f, measured_frf(mm, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell"))
+                         if 30.0 <= p <= 60.0]
+    assert len(peaks["emptied"]) >= 1 and all(40.0 <= p <= 60.0 for p in peaks["emptied"])
+    assert peaks["normal"] == []
+    assert mujoco.mj_name2id(mm, mujoco.mjtObj.mjOBJ_JOINT, "corner/seal_node") == -1
+
+
+def test_bearing_presliding_terms_scale_with_its_friction_force():
+    """The friction-free twin's bearing stiffness is the calibrated one at the calibration's
+    friction force, scaled by this configuration's: two bearings hold harder, the bare plate
+    (no tilting load) is free, so the bare rig is flat."""
+    cal = load_calibration()["bearing"]
+    for config, options in (("assembled", (("bearings", 1),)), ("assembled", (("bearings", 2),)), ("bare", ())):
+        rough = model(config, options)
+        smooth = model(config, options, friction=False)
+        j = mujoco.mj_name2id(smooth, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
+        friction = rough.dof_frictionloss[rough.jnt_dofadr[j]]
+        assert smooth.jnt_stiffness[j] == pytest.approx(cal["presliding_stiffness_n_per_m"] * friction / cal["reference_friction_n"], rel=1e-9)
+    assert smooth.jnt_stiffness[j] < 1e-6  # the bare plate

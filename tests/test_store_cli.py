@@ -69,10 +69,10 @@ def test_bad_input_exits_2_with_one_line(argv, message, capsys, tmp_path, monkey
 
 def test_linear_then_show(tmp_path, capsys):
     out = tmp_path / "tire.h5"
-    assert main(["linear", "tire_only", "--option", "excitation=virtual", "--f-min", "30", "--f-max", "60", "--df", "0.1", "--out", str(out)]) == 0
+    assert main(["linear", "tire_only", "--f-min", "30", "--f-max", "60", "--df", "0.1", "--out", str(out)]) == 0
     assert main(["show", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "tire_only" in text and "47.3" in text  # the calibrated tire-alone peak
+    assert "tire_only" in text and "47.3" in text  # the calibrated peak of the wire-preloaded tire alone
     assert (tmp_path / "tire.png").stat().st_size > 0
 
 

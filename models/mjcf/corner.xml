@@ -34,7 +34,8 @@
            inner segment (pivots to shock mount) and outer segment (shock mount to ball joint)
            are joined by a bend joint (about the pivot axis), an in-plane bend joint (about z:
            fore-aft compliance of the hub) and a twist joint (about the arm: through the C-hub
-           pin it tilts the hub carrier). -->
+           pin it tilts the hub carrier). The shock mounts on the outer segment, 10 mm ahead of
+           the arm's axis: its off-centre load twists the arm (§5.3.1). -->
       <body name="lca_inner">
         <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9956 0 0.0933"/>
         <inertial pos="0.002 -0.108 0.050" mass="0.060" diaginertia="6.0e-5 2.5e-5 8.0e-5"/>

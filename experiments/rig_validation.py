@@ -1,0 +1,215 @@
+"""Seed §5.3.1 on the virtual rig: the bare rig, the assembled car with each exciter and one or
+two bearings, the tire alone (stock and soft), the suspension alone, and the arm accelerometer
+phase tests (Figs 87-92).
+
+Every FRF is what the rig measures, response per load-cell force, from the friction-free
+linearised twin about the settled state (`rig.linear.measured_frf`): the stuck bearing and the
+stuck shock seal are their presliding elements there (models/README.md). Peaks come from
+`fbs.peaks.find_peaks` (>= 1 dB prominence), everywhere.
+
+    python experiments/rig_validation.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
+
+Writes DIR/frfs.h5, DIR/summary.json, DIR/report.md and seed-style figures (default DIR:
+results/rig_validation/).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rig
+from fbs.peaks import peak_frequencies
+from rig.linear import measured_frf
+from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.store import StoredFRF, provenance, write_frfs
+
+ARM_POINTS = ("lca_chassis_front", "lca_chassis_back", "lca_hub_front", "lca_hub_back", "uca_chassis", "uca_hub")
+
+#: name -> (configuration, options, response points): the runs of §5.3.1.
+RUNS = {
+    "bare": ("bare", dict(stinger="long"), ("plate:z",)),
+    "assembled_long_stinger": ("assembled", dict(stinger="long"), ("hub:z", "sprung:z")),
+    "assembled_short_stinger": ("assembled", dict(stinger="short"), ("hub:z", "sprung:z") + tuple(f"{p}:{a}" for p in ARM_POINTS for a in "xz")),
+    "assembled_plastic_stinger": ("assembled", dict(stinger="plastic"), ("hub:z", "sprung:z")),
+    "assembled_wire": ("assembled", dict(excitation="wire"), ("hub:z", "sprung:z")),
+    "assembled_two_bearings": ("assembled", dict(stinger="short", bearings=2), ("hub:z", "sprung:z")),
+    "tire_alone_stock": ("tire_only", dict(tire="stock"), ("hub:z",)),
+    "tire_alone_soft": ("tire_only", dict(tire="soft"), ("hub:z",)),
+    "suspension_alone": ("suspension_only", dict(support="stinger", stinger="short"), ("hub:z", "sprung:z")),
+}
+SEED = {
+    "bare_rig_flatness_db": "flat (Fig 74)",
+    "first_vertical_peak_hz": 9.0,
+    "arm_peaks_hz": [13.5, 14.7, 16.5],
+    "arm_peaks_wire_hz": "14.7 and 16.5 merge",
+    "tire_alone_peak_hz": 47.3,
+    "soft_tire_alone_peak_hz": 39.8,
+    "suspension_alone_peaks_hz": [45.0, 52.0, 57.0],
+}
+
+
+def run_all(frequency_hz: np.ndarray) -> dict:
+    frfs = {}
+    for name, (config, options, outputs) in RUNS.items():
+        t0 = time.perf_counter()
+        kw = dict(options) if config == "tire_only" else dict(options, friction=False)
+        m = rig.build(config, **kw)
+        frfs[name] = (measured_frf(m, outputs=list(outputs), frequency_hz=frequency_hz), m, kw)
+        print(f"  {name}: {time.perf_counter() - t0:.1f} s", flush=True)
+    return frfs
+
+
+def first_vertical_mode(m) -> tuple[float, float]:
+    """(natural frequency Hz, damping ratio) of the mode with the largest bearing share below 25 Hz."""
+    import mujoco
+
+    ss = rig.linearize(m)
+    lam, V = np.linalg.eig(ss.A)
+    s = np.log(lam.astype(complex)) / ss.timestep
+    b = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    best = (0.0, float("nan"), float("nan"))
+    for k in range(s.size):
+        fk = abs(s[k]) / (2 * math.pi)
+        if s[k].imag > 0 and fk < 25.0:
+            share = abs(V[b, k]) / np.linalg.norm(V[: m.nv, k])
+            if share > best[0]:
+                best = (share, fk, -s[k].real / abs(s[k]))
+    return best[1], best[2]
+
+
+def in_band(peaks, lo, hi):
+    return [round(p, 2) for p in peaks if lo <= p <= hi]
+
+
+def phase_figure(path: Path, frf, frequency_hz) -> None:
+    """Figs 87-92: phase of the arm accelerometers (x and z) against the drive, per point."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.0))
+    for ax, axis in zip(axes, "xz"):
+        for p in ARM_POINTS:
+            ax.plot(frequency_hz, np.degrees(np.angle(frf.response(f"{p}:{axis}", "loadcell"))), label=p)
+        ax.set_ylabel(f"phase of {axis} (deg)")
+        ax.set_yticks([-180, -90, 0, 90, 180])
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title("Arm accelerometers, assembled car, short stinger (cf. seed Figs 87-92)")
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[1].set_xlabel("frequency (Hz)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def phase_split_deg(frf, a: str, b: str, axis: str, lo: float, hi: float, f) -> float:
+    """Largest |phase difference| (deg, wrapped) between two points' responses in [lo, hi] Hz."""
+    band = (f >= lo) & (f <= hi)
+    d = np.angle(frf.response(f"{a}:{axis}", "loadcell")[band] / frf.response(f"{b}:{axis}", "loadcell")[band])
+    return float(np.degrees(np.abs(d)).max())
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir("rig_validation"))
+    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
+    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz); the seed stepped 0.1 Hz")
+    args = parser.parse_args(argv)
+    if not args.df > 0:
+        parser.error(f"--df must be > 0, got {args.df}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    f = np.arange(0.5, 60.0 + 1e-9, args.df)
+    print(f"rig validation: {len(RUNS)} linearised runs, 0.5-60 Hz, df {args.df} Hz", flush=True)
+    frfs = run_all(f)
+
+    def acc(name, out="hub:z"):
+        return frfs[name][0].response(out, "loadcell")
+
+    band = (f >= 1.0) & (f <= 60.0)
+    bare_db = 20 * np.log10(np.abs(acc("bare", "plate:z")[band]))
+    short_peaks = peak_frequencies(f, acc("assembled_short_stinger"))
+    f1, z1 = first_vertical_mode(frfs["assembled_short_stinger"][1])
+    f2, z2 = first_vertical_mode(frfs["assembled_two_bearings"][1])
+    two_peaks = peak_frequencies(f, acc("assembled_two_bearings"))
+    short = frfs["assembled_short_stinger"][0]
+    summary = {
+        "bare_rig_flatness_db": float(bare_db.max() - bare_db.min()),
+        "first_vertical_peak_hz": f1,
+        "first_vertical_damping_ratio": z1,
+        "first_vertical_visible_one_bearing": bool(any(abs(p / f1 - 1) < 0.25 for p in short_peaks)),
+        "first_vertical_visible_two_bearings": bool(any(abs(p / f1 - 1) < 0.25 for p in two_peaks)),
+        "first_vertical_two_bearings_hz": f2,
+        "first_vertical_two_bearings_damping_ratio": z2,
+        "arm_peaks_hz": in_band(short_peaks, 10, 20),
+        "arm_peaks_two_bearings_hz": in_band(two_peaks, 10, 20),
+        "arm_peaks_wire_hz": in_band(peak_frequencies(f, acc("assembled_wire")), 10, 20),
+        "arm_peaks_long_stinger_hz": in_band(peak_frequencies(f, acc("assembled_long_stinger")), 10, 20),
+        "arm_peaks_plastic_stinger_hz": in_band(peak_frequencies(f, acc("assembled_plastic_stinger")), 10, 20),
+        "assembled_peaks_hz": [round(p, 2) for p in short_peaks],
+        "tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_stock")), 20, 60),
+        "soft_tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_soft")), 20, 60),
+        "suspension_alone_peaks_hz": in_band(peak_frequencies(f, acc("suspension_alone")), 20, 60),
+        "arm_phase_split_deg": {
+            "lca_front_back_near_chassis_z_5_60_hz": phase_split_deg(short, "lca_chassis_front", "lca_chassis_back", "z", 5, 60, f),
+            "lca_front_back_near_hub_z_14_60_hz": phase_split_deg(short, "lca_hub_front", "lca_hub_back", "z", 14, 60, f),
+            "uca_lca_near_chassis_x_5_60_hz": phase_split_deg(short, "uca_chassis", "lca_chassis_front", "x", 5, 60, f),
+            "uca_lca_near_hub_x_5_60_hz": phase_split_deg(short, "uca_hub", "lca_hub_front", "x", 5, 60, f),
+        },
+    }
+    for k in ("tire_alone_peak_hz", "soft_tire_alone_peak_hz"):
+        summary[k] = summary[k][0] if len(summary[k]) == 1 else summary[k]
+
+    groups = {name: StoredFRF(frf, provenance=provenance({"config": RUNS[name][0], "options": kw, "method": "linearised measured FRF"}))
+              for name, (frf, _, kw) in frfs.items()}
+    write_frfs(args.out / "frfs.h5", groups)
+    write_summary(args.out, summary)
+    fig = lambda name, curves, title: bode_figure(args.out / name, curves, title=title, ylabel="accelerance (1/kg)")
+    fig("bare_rig.png", [Curve(f, acc("bare", "plate:z"), "bare rig, plate")], "Bare rig (cf. seed Fig 74)")
+    fig("assembled_exciters.png", [Curve(f, acc(n), n.replace("assembled_", "").replace("_", " ")) for n in
+                                   ("assembled_long_stinger", "assembled_short_stinger", "assembled_plastic_stinger", "assembled_wire")],
+        "Assembled car, unsprung accelerance per load-cell force (cf. Figs 76, 81-84)")
+    fig("bearings.png", [Curve(f, acc("assembled_short_stinger"), "one bearing"), Curve(f, acc("assembled_two_bearings"), "two bearings", "--")],
+        "One vs two bearings (cf. Figs 85-86)")
+    fig("tire_alone.png", [Curve(f, acc("tire_alone_stock"), "stock tire"), Curve(f, acc("tire_alone_soft"), "soft tire", "--")],
+        "Tire alone, wire-preloaded (cf. Figs 94, 110)")
+    fig("suspension_alone.png", [Curve(f, acc("suspension_alone"), "suspension alone, stinger"),
+                                 Curve(f, acc("assembled_short_stinger"), "assembled", "--")], "Suspension alone (cf. Figs 96-98)")
+    phase_figure(args.out / "arm_phase.png", short, f)
+    if args.rerun:
+        from rig.viewer import log_frf, open_recording
+
+        rec = open_recording(args.rerun)
+        for name, (frf, _, _) in frfs.items():
+            log_frf(rec, name, frf)
+        rec.flush()
+    rows = [
+        ("bare rig flatness 1-60 Hz (dB)", SEED["bare_rig_flatness_db"], round(summary["bare_rig_flatness_db"], 3), ""),
+        ("first vertical mode, 1 bearing (Hz)", 9.0, round(f1, 2), rel_dev(f1, 9.0)),
+        ("  its damping ratio", "heavily damped", round(z1, 3), ""),
+        ("  visible as a peak with 2 bearings", "no", summary["first_vertical_visible_two_bearings"], ""),
+        ("arm peaks 10-20 Hz, short stinger (Hz)", SEED["arm_peaks_hz"], summary["arm_peaks_hz"] or "none", ""),
+        ("arm peaks 10-20 Hz, 2 bearings (Hz)", "stay", summary["arm_peaks_two_bearings_hz"] or "none", ""),
+        ("arm peaks 10-20 Hz, wire (Hz)", SEED["arm_peaks_wire_hz"], summary["arm_peaks_wire_hz"] or "none", ""),
+        ("assembled peaks 0.5-60 Hz (Hz)", "~9, 13.5, 14.7, 16.5, ~45", summary["assembled_peaks_hz"], ""),
+        ("stock tire alone (Hz)", 47.3, summary["tire_alone_peak_hz"], ""),
+        ("soft tire alone (Hz)", 39.8, summary["soft_tire_alone_peak_hz"], ""),
+        ("suspension alone 20-60 Hz (Hz)", SEED["suspension_alone_peaks_hz"], summary["suspension_alone_peaks_hz"] or "none", ""),
+    ]
+    write_report(args.out, "Rig validation (seed §5.3.1) on the virtual rig", rows,
+                 notes="Linearised measured FRFs of the friction-free twin. Regenerate: `python experiments/rig_validation.py`.")
+    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
+    print(json.dumps(summary, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,210 @@
+"""Seed §5.3.2.1 on the virtual rig: the suspension as the known subsystem, decoupled from the
+assembled car to give the tire, as the seed did and as its author could not.
+
+Cases (each decouples with `fbs.decouple`, dual, default truncated SVD):
+
+* ``stinger``: suspension alone carried by the stinger at the axle bolt, interface = hub z
+  only (seed Figs 103-105), with the stock and the stiff (1538 N/m) spring;
+* ``spring_support``: suspension alone on a compression spring under the hub, wire excitation;
+  the spring's analytic vertical model (axial rate, damping, a third of its mass) is decoupled
+  first, as in the seed (Figs 106-108);
+* ``overhead_wire``: suspension alone hanging on a wire from a shaker above, vertical-only;
+* ``full_interface``: beyond the seed, the five DOFs the wheel bearing transmits (hub x, y, z,
+  rx, rz; not the spin), measured with the twin's virtual hub sensors and ideal hub actuators,
+  the suspension linearised at the assembled pose with the tire's static force as a dead load
+  at the hub, and the tire alone on the same interface.
+
+Vertical-only FRFs are what the rig measures (response per load-cell force); the full-interface
+ones are receptances from the virtual actuators. "Residual peaks" are peaks of the decoupled
+tire in 10-20 Hz that the tire alone does not have (within 3 %).
+
+    python experiments/suspension_known.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fbs
+import rig
+from fbs.peaks import peak_frequencies
+from rig.checks import HUB_INTERFACE
+from rig.linear import measured_frf
+from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.store import StoredFRF, provenance, write_frfs
+
+STIFF_SPRING_N_PER_M = 1538.0
+#: The compression-spring fixture's analytic vertical model (fixtures/spring_support.xml).
+SUPPORT_SPRING = {"stiffness_n_per_m": 3000.0, "damping_n_s_per_m": 0.3, "moving_mass_kg": 0.030 / 3}
+SEED_DECOUPLED_HZ = 49.3
+SEED_TIRE_HZ = 47.3
+
+
+def vertical(model, frequency_hz) -> fbs.FRF:
+    """Hub z per load-cell force as a 1x1 receptance labelled hub:z."""
+    H = measured_frf(model, outputs=["hub:z"], frequency_hz=frequency_hz, quantity="receptance").H
+    return fbs.FRF(frequency_hz, H, ["hub:z"], ["hub:z"], "receptance")
+
+
+def without_support_spring(frf: fbs.FRF) -> fbs.FRF:
+    """Remove the analytic compression spring from a hub-z receptance (inverse decoupling)."""
+    w = 2 * math.pi * frf.frequency_hz
+    s = SUPPORT_SPRING
+    Z = s["stiffness_n_per_m"] + 1j * w * s["damping_n_s_per_m"] - w**2 * s["moving_mass_kg"]
+    H = 1.0 / (1.0 / frf.H[:, 0, 0] - Z)
+    return fbs.FRF(frf.frequency_hz, H[:, None, None], frf.outputs, frf.inputs, "receptance")
+
+
+def top_peak(f, h, lo=25.0, hi=70.0) -> float:
+    """Highest peak of the accelerance in [lo, hi] Hz."""
+    from fbs.peaks import find_peaks
+
+    acc = -((2 * math.pi * f) ** 2) * h
+    peaks = [p for p in find_peaks(f, acc) if lo <= p.frequency_hz <= hi]
+    return max(peaks, key=lambda p: p.magnitude_db).frequency_hz if peaks else float("nan")
+
+
+def residual_peaks(f, decoupled, tire_alone) -> list[float]:
+    acc = lambda h: -((2 * math.pi * f) ** 2) * h
+    own = peak_frequencies(f, acc(tire_alone))
+    return [round(p, 2) for p in peak_frequencies(f, acc(decoupled)) if 10 <= p <= 20 and all(abs(p / q - 1) > 0.03 for q in own)]
+
+
+def decoupled_cases(frequency_hz) -> dict:
+    """Every case's decoupled tire (hub z / hub z receptance) and its ingredients."""
+    f = frequency_hz
+    out = {}
+    tire = vertical(rig.build("tire_only", tire="stock"), f)
+    out["tire_alone"] = tire
+    for label, rate in (("stock", 1199.0), ("stiff", STIFF_SPRING_N_PER_M)):
+        A = vertical(rig.build("assembled", stinger="short", spring_rate_n_per_m=rate, friction=False), f)
+        S = vertical(rig.build("suspension_only", support="stinger", stinger="short", spring_rate_n_per_m=rate, friction=False), f)
+        out[f"assembled_{label}"], out[f"suspension_stinger_{label}"] = A, S
+        out[f"decoupled_stinger_{label}"] = fbs.decouple(A, S, interface=["hub:z"])
+    A_wire = vertical(rig.build("assembled", excitation="wire", friction=False), f)
+    S_spring = without_support_spring(vertical(rig.build("suspension_only", support="spring", friction=False), f))
+    out["assembled_wire"], out["suspension_spring_support"] = A_wire, S_spring
+    out["decoupled_spring_support"] = fbs.decouple(A_wire, S_spring, interface=["hub:z"])
+    S_over = vertical(rig.build("suspension_only", support="overhead_wire", friction=False), f)
+    out["suspension_overhead_wire"] = S_over
+    out["decoupled_overhead_wire"] = fbs.decouple(out["assembled_stock"], S_over, interface=["hub:z"])
+    hub = list(HUB_INTERFACE)
+    YA = rig.linear_frf(rig.build("assembled", excitation="virtual", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
+    YS = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
+    YT = rig.linear_frf(rig.build("tire_only", excitation="virtual"), inputs=hub, outputs=hub, frequency_hz=f)
+    out["assembled_full"], out["suspension_full"], out["tire_alone_full"] = YA, YS, YT
+    out["decoupled_full"] = fbs.decouple(YA, YS, interface=hub)
+    return out
+
+
+def decoupled_tire_peak(frequency_hz) -> tuple[float, float]:
+    """(decoupled full-interface tire peak, tire-alone peak on the same interface), Hz: the
+    project's best practice, shared with tests/test_regression.py."""
+    f = np.asarray(frequency_hz, float)
+    hub = list(HUB_INTERFACE)
+    YA = rig.linear_frf(rig.build("assembled", excitation="virtual", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
+    YS = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
+    YT = rig.linear_frf(rig.build("tire_only", excitation="virtual"), inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f)
+    tire = fbs.decouple(YA, YS, interface=hub)
+    return top_peak(f, tire.response("hub:z", "hub:z")), top_peak(f, YT.response("hub:z", "hub:z"))
+
+
+def seed_faithful_decoupling(frequency_hz) -> tuple[float, float, list[float]]:
+    """(decoupled peak, tire-alone peak, residual 10-20 Hz peaks) for the stinger-supported
+    suspension with the vertical-only interface, as the seed did (Figs 103-105)."""
+    f = np.asarray(frequency_hz, float)
+    tire = vertical(rig.build("tire_only", tire="stock"), f)
+    A = vertical(rig.build("assembled", stinger="short", friction=False), f)
+    S = vertical(rig.build("suspension_only", support="stinger", stinger="short", friction=False), f)
+    T = fbs.decouple(A, S, interface=["hub:z"])
+    h, t = T.response("hub:z", "hub:z"), tire.response("hub:z", "hub:z")
+    return top_peak(f, h), top_peak(f, t), residual_peaks(f, h, t)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir("suspension_known"))
+    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
+    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
+    args = parser.parse_args(argv)
+    if not args.df > 0:
+        parser.error(f"--df must be > 0, got {args.df}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    f = np.arange(2.0, 70.0 + 1e-9, args.df)
+    print("suspension known: building, linearising and decoupling ...", flush=True)
+    c = decoupled_cases(f)
+    t_alone = c["tire_alone"].response("hub:z", "hub:z")
+    z = lambda name: c[name].response("hub:z", "hub:z")
+    full_err = np.abs(z("decoupled_full") - c["tire_alone_full"].response("hub:z", "hub:z"))
+    summary = {
+        "tire_alone_peak_hz": top_peak(f, t_alone),
+        "decoupled_tire_peak_hz_stock": top_peak(f, z("decoupled_stinger_stock")),
+        "decoupled_tire_peak_hz_stiff": top_peak(f, z("decoupled_stinger_stiff")),
+        "decoupled_tire_peak_hz_spring_support": top_peak(f, z("decoupled_spring_support")),
+        "decoupled_tire_peak_hz_overhead_wire": top_peak(f, z("decoupled_overhead_wire")),
+        "decoupled_tire_peak_hz_full_interface": top_peak(f, z("decoupled_full")),
+        "tire_alone_peak_hz_full_interface": top_peak(f, c["tire_alone_full"].response("hub:z", "hub:z")),
+        "full_interface_max_rel_error": float(full_err.max() / np.abs(c["tire_alone_full"].response("hub:z", "hub:z")).max()),
+        "residual_peaks_10_20_hz_stinger": residual_peaks(f, z("decoupled_stinger_stock"), t_alone),
+        "residual_peaks_10_20_hz_stinger_stiff": residual_peaks(f, z("decoupled_stinger_stiff"), t_alone),
+        "residual_peaks_10_20_hz_spring_support": residual_peaks(f, z("decoupled_spring_support"), t_alone),
+        "residual_peaks_10_20_hz_overhead_wire": residual_peaks(f, z("decoupled_overhead_wire"), t_alone),
+        "residual_peaks_10_20_hz_full_interface": residual_peaks(f, z("decoupled_full"), c["tire_alone_full"].response("hub:z", "hub:z")),
+    }
+    groups = {name: StoredFRF(frf, provenance=provenance({"case": name, "method": "linearised"})) for name, frf in c.items()}
+    write_frfs(args.out / "frfs.h5", groups)
+    write_summary(args.out, summary)
+    acc = lambda h: -((2 * math.pi * f) ** 2) * h
+    bode_figure(args.out / "decoupled_tire_vertical.png",
+                [Curve(f, acc(t_alone), "tire alone"), Curve(f, acc(z("decoupled_stinger_stock")), "decoupled, stinger, stock spring", "--"),
+                 Curve(f, acc(z("decoupled_stinger_stiff")), "decoupled, stinger, stiff spring", ":"),
+                 Curve(f, acc(z("decoupled_overhead_wire")), "decoupled, overhead wire", "-.")],
+                title="Decoupled tire, hub z only (cf. seed Fig 105)", ylabel="accelerance (1/kg)")
+    bode_figure(args.out / "decoupled_tire_full_interface.png",
+                [Curve(f, acc(c["tire_alone_full"].response("hub:z", "hub:z")), "tire alone"),
+                 Curve(f, acc(z("decoupled_full")), "decoupled, full hub interface", "--"),
+                 Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support, z only", ":")],
+                title="Decoupled tire with the full hub interface", ylabel="accelerance (1/kg)")
+    if args.rerun:
+        from rig.viewer import log_frf, open_recording
+
+        rec = open_recording(args.rerun)
+        for name, frf in c.items():
+            log_frf(rec, name, frf.to("accelerance"))
+        rec.flush()
+    tp = summary["tire_alone_peak_hz"]
+    rows = [
+        ("tire alone peak (Hz)", SEED_TIRE_HZ, round(tp, 2), rel_dev(tp, SEED_TIRE_HZ)),
+        ("decoupled tire, stinger, stock spring (Hz)", SEED_DECOUPLED_HZ, round(summary["decoupled_tire_peak_hz_stock"], 2),
+         f"{rel_dev(summary['decoupled_tire_peak_hz_stock'], tp)} vs tire alone (seed +4.1 %)"),
+        ("decoupled tire, stinger, stiff spring (Hz)", "as stock", round(summary["decoupled_tire_peak_hz_stiff"], 2),
+         rel_dev(summary["decoupled_tire_peak_hz_stiff"], tp)),
+        ("residue 10-20 Hz, stinger (Hz)", "present", summary["residual_peaks_10_20_hz_stinger"] or "none", ""),
+        ("decoupled tire, spring support (Hz)", "worse", round(summary["decoupled_tire_peak_hz_spring_support"], 2),
+         rel_dev(summary["decoupled_tire_peak_hz_spring_support"], tp)),
+        ("residue 10-20 Hz, spring support (Hz)", "more", summary["residual_peaks_10_20_hz_spring_support"] or "none", ""),
+        ("decoupled tire, overhead wire, z only (Hz)", "not built", round(summary["decoupled_tire_peak_hz_overhead_wire"], 2),
+         rel_dev(summary["decoupled_tire_peak_hz_overhead_wire"], tp)),
+        ("residue 10-20 Hz, overhead wire (Hz)", "not built", summary["residual_peaks_10_20_hz_overhead_wire"] or "none", ""),
+        ("decoupled tire, full hub interface (Hz)", "not possible", round(summary["decoupled_tire_peak_hz_full_interface"], 2),
+         rel_dev(summary["decoupled_tire_peak_hz_full_interface"], summary["tire_alone_peak_hz_full_interface"])),
+        ("  max |error| / max |tire alone|", "", f"{summary['full_interface_max_rel_error']:.2e}", ""),
+        ("residue 10-20 Hz, full hub interface (Hz)", "", summary["residual_peaks_10_20_hz_full_interface"] or "none", ""),
+    ]
+    write_report(args.out, "Suspension known: decoupling the tire (seed §5.3.2.1)", rows,
+                 notes="Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.")
+    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
+    print(json.dumps(summary, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,174 @@
+"""Seed §5.3.2.2 on the virtual rig, the flagship study (`make run`): the tire as the known
+subsystem. Test the stock and the soft tire alone, decouple the stock tire from the assembled
+car to get the suspension, recouple the soft tire, and compare the prediction with the
+simulated assembly on the soft tire (Figs 109-114).
+
+Done twice:
+
+* ``vertical``: as the seed, wire excitation at the hub centre, interface = hub z; FRFs are
+  what the rig measures (response per load-cell force);
+* ``full``: the five DOFs the wheel bearing transmits (hub x, y, z, rx, rz), from the twin's
+  virtual hub sensors and ideal hub actuators, the tire alone under the car's static hub
+  wrench as a dead load.
+
+All FRFs are linearised (friction-free twin). Peaks: `fbs.peaks.find_peaks` on the hub z
+accelerance; a recoupled peak is matched to the nearest simulated one within 15 %.
+
+    python experiments/tire_known.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fbs
+import rig
+from fbs.peaks import find_peaks
+from rig.checks import HUB_INTERFACE
+from rig.linear import measured_frf
+from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.store import StoredFRF, provenance, write_frfs
+
+#: Seed Figs 111-114: recoupled vs measured assembled car on the soft tire.
+SEED = {"peaks_recoupled_hz": (13.5, 14.4, 16.7, 47.7), "peaks_measured_hz": (13.5, 14.4, 15.6, 48.3), "worst_offset_pct": 6.6,
+        "top_offset_pct": 1.3, "top_db": 16.43}
+MATCH_TOLERANCE = 0.15
+
+
+def vertical(model, f) -> fbs.FRF:
+    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity="receptance").H
+    return fbs.FRF(f, H, ["hub:z"], ["hub:z"], "receptance")
+
+
+def accelerance(f, h):
+    return -((2 * math.pi * f) ** 2) * h
+
+
+def peaks(f, h, lo=5.0, hi=60.0):
+    return [p for p in find_peaks(f, accelerance(f, h)) if lo <= p.frequency_hz <= hi]
+
+
+def matched_offsets_pct(predicted, simulated) -> list[tuple[float, float, float]]:
+    """(simulated Hz, predicted Hz, offset %) for each simulated peak with a prediction within 15 %."""
+    out = []
+    for s in simulated:
+        if not predicted:
+            break
+        p = min(predicted, key=lambda q: abs(q.frequency_hz / s.frequency_hz - 1))
+        off = 100 * (p.frequency_hz / s.frequency_hz - 1)
+        if abs(off) <= 100 * MATCH_TOLERANCE:
+            out.append((s.frequency_hz, p.frequency_hz, off))
+    return out
+
+
+def study(f) -> dict:
+    """Both interfaces: every FRF (hub z / hub z receptances and the full-interface blocks)."""
+    res = {}
+    T_stock = vertical(rig.build("tire_only", tire="stock"), f)
+    T_soft = vertical(rig.build("tire_only", tire="soft"), f)
+    A_stock = vertical(rig.build("assembled", excitation="wire", friction=False), f)
+    A_soft = vertical(rig.build("assembled", excitation="wire", tire="soft", friction=False), f)
+    S = fbs.decouple(A_stock, T_stock, interface=["hub:z"])
+    res["vertical"] = {"tire_stock": T_stock, "tire_soft": T_soft, "assembled_stock": A_stock, "assembled_soft": A_soft,
+                       "suspension": S, "recoupled_soft": fbs.couple(S, T_soft, interface=["hub:z"])}
+    hub = list(HUB_INTERFACE)
+    lin = lambda m: rig.linear_frf(m, inputs=hub, outputs=hub, frequency_hz=f)
+    Tf_stock = lin(rig.build("tire_only", excitation="virtual", tire="stock"))
+    Tf_soft = lin(rig.build("tire_only", excitation="virtual", tire="soft"))
+    Af_stock = lin(rig.build("assembled", excitation="virtual", friction=False))
+    Af_soft = lin(rig.build("assembled", excitation="virtual", tire="soft", friction=False))
+    Sf = fbs.decouple(Af_stock, Tf_stock, interface=hub)
+    res["full"] = {"tire_stock": Tf_stock, "tire_soft": Tf_soft, "assembled_stock": Af_stock, "assembled_soft": Af_soft,
+                   "suspension": Sf, "recoupled_soft": fbs.couple(Sf, Tf_soft, interface=hub).select(Af_soft.outputs, Af_soft.inputs)}
+    return res
+
+
+def zz(frf):
+    return frf.response("hub:z", "hub:z")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir("tire_known"))
+    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
+    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
+    args = parser.parse_args(argv)
+    if not args.df > 0:
+        parser.error(f"--df must be > 0, got {args.df}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    f = np.arange(2.0, 70.0 + 1e-9, args.df)
+    print("tire known: tire alone (stock, soft), assembled (stock, soft), decouple, recouple ...", flush=True)
+    res = study(f)
+    v, full = res["vertical"], res["full"]
+    top = lambda h: max(peaks(f, h, 25.0, 70.0), key=lambda p: p.magnitude_db)
+    sim_soft, rec_soft = peaks(f, zz(v["assembled_soft"])), peaks(f, zz(v["recoupled_soft"]))
+    sim_full, rec_full = peaks(f, zz(full["assembled_soft"])), peaks(f, zz(full["recoupled_soft"]))
+    m_v, m_f = matched_offsets_pct(rec_soft, sim_soft), matched_offsets_pct(rec_full, sim_full)
+    t_rec, t_sim = top(zz(v["recoupled_soft"])), top(zz(v["assembled_soft"]))
+    summary = {
+        "tire_alone_peak_hz": top(zz(v["tire_stock"])).frequency_hz,
+        "soft_tire_alone_peak_hz": top(zz(v["tire_soft"])).frequency_hz,
+        "assembled_peaks_10_20_hz": [round(p.frequency_hz, 2) for p in peaks(f, zz(v["assembled_stock"]), 10, 20)],
+        "recoupled_soft_peaks_hz": [round(p.frequency_hz, 2) for p in rec_soft],
+        "simulated_soft_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft],
+        "max_peak_offset_pct": max((abs(o) for *_, o in m_v), default=float("nan")),
+        "unmatched_simulated_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft if p.frequency_hz not in [s for s, *_ in m_v]],
+        "max_peak_offset_pct_full_interface": max((abs(o) for *_, o in m_f), default=float("nan")),
+        "full_interface_max_rel_error": float(np.abs(zz(full["recoupled_soft"]) - zz(full["assembled_soft"])).max()
+                                              / np.abs(zz(full["assembled_soft"])).max()),
+        "top_peak_offset_pct": 100 * (t_rec.frequency_hz / t_sim.frequency_hz - 1),
+        "top_peak_db_offset": t_rec.magnitude_db - t_sim.magnitude_db,
+        "top_peak_simulated_hz": t_sim.frequency_hz,
+        "top_peak_simulated_db": t_sim.magnitude_db,
+    }
+    groups = {}
+    for case, frfs in res.items():
+        for name, frf in frfs.items():
+            groups[f"{case}_{name}"] = StoredFRF(frf, provenance=provenance({"interface": case, "frf": name, "method": "linearised"}))
+    write_frfs(args.out / "frfs.h5", groups)
+    write_summary(args.out, summary)
+    bode_figure(args.out / "tire_alone.png", [Curve(f, accelerance(f, zz(v["tire_stock"])), "stock tire"),
+                                              Curve(f, accelerance(f, zz(v["tire_soft"])), "soft tire", "--")],
+                title="Tire alone, wire-preloaded (cf. seed Fig 110)", ylabel="accelerance (1/kg)")
+    for case, title in (("vertical", "hub z interface (as the seed)"), ("full", "full hub interface")):
+        bode_figure(args.out / f"recoupled_soft_{case}.png",
+                    [Curve(f, accelerance(f, zz(res[case]["assembled_soft"])), "simulated, soft tire"),
+                     Curve(f, accelerance(f, zz(res[case]["recoupled_soft"])), "recoupled, soft tire", "--"),
+                     Curve(f, accelerance(f, zz(res[case]["assembled_stock"])), "simulated, stock tire", ":")],
+                    title=f"Soft tire recoupled, {title} (cf. Figs 112-114)", ylabel="accelerance (1/kg)")
+    if args.rerun:
+        from rig.viewer import log_frf, open_recording
+
+        rec = open_recording(args.rerun)
+        for case, frfs in res.items():
+            for name, frf in frfs.items():
+                log_frf(rec, f"{case}/{name}", frf.select(["hub:z"], ["hub:z"]).to("accelerance"))
+        rec.flush()
+    rows = [
+        ("stock tire alone (Hz)", 47.3, round(summary["tire_alone_peak_hz"], 2), rel_dev(summary["tire_alone_peak_hz"], 47.3)),
+        ("soft tire alone (Hz)", 39.8, round(summary["soft_tire_alone_peak_hz"], 2), rel_dev(summary["soft_tire_alone_peak_hz"], 39.8)),
+        ("assembled peaks 10-20 Hz (Hz)", "13.5, 14.7, 16.5", summary["assembled_peaks_10_20_hz"] or "none", ""),
+        ("simulated soft-tire car, peaks 5-60 Hz (Hz)", "13.5, 14.4, 15.6, 48.3 (measured)", summary["simulated_soft_peaks_hz"], ""),
+        ("recoupled soft-tire car, peaks (Hz)", "13.5, 14.4, 16.7, 47.7", summary["recoupled_soft_peaks_hz"], ""),
+        ("worst matched peak offset, hub z (%)", 6.6, round(summary["max_peak_offset_pct"], 3), ""),
+        ("worst matched peak offset, full interface (%)", "", round(summary["max_peak_offset_pct_full_interface"], 4), ""),
+        ("top peak offset (%)", -1.3, round(summary["top_peak_offset_pct"], 3), ""),
+        ("top peak level offset (dB)", 0.0, round(summary["top_peak_db_offset"], 3), f"simulated {summary['top_peak_simulated_db']:.2f} dB"),
+    ]
+    write_report(args.out, "Tire known: decouple the stock tire, recouple the soft one (seed §5.3.2.2)", rows,
+                 notes="Linearised FRFs of the friction-free twin. Regenerate: `python experiments/tire_known.py` (or `make run`).")
+    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
+    print(json.dumps(summary, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
