@@ -44,3 +44,23 @@ def test_recoupled_soft_tire_top_peak():
     v = study(f)["vertical"]
     top = lambda frf: max(peaks(f, zz(frf), 25.0, 70.0), key=lambda p: p.magnitude_db).frequency_hz
     assert abs(top(v["recoupled_soft"]) / top(v["assembled_soft"]) - 1) < 0.03
+
+
+def test_small_scale_mujoco_model_is_the_closed_form():
+    """experiments/small_scale_simulation.py: the Table 4 quarter car as a MuJoCo model
+    linearises to the closed form, and decoupling the analytic suspension from it gives the
+    analytic tire (both to round-off; the step is RK4, no integrator damping enters)."""
+    import mujoco
+
+    import fbs
+    from fbs.analytic import SMALL_SCALE
+    from small_scale_simulation import linear_frf_of, model_xml, settled, suspension_frf
+
+    f = np.arange(1.0, 40.0, 0.05)
+    m = mujoco.MjModel.from_xml_string(model_xml(nonlinear=False, spring_n_per_m=1199.0))
+    Y = linear_frf_of(m, settled(m), f)
+    ref = SMALL_SCALE.assembled(f).response("hub:z", "hub:z")
+    assert np.abs(Y.response("hub:z", "hub:z") - ref).max() / np.abs(ref).max() < 1e-6
+    T = fbs.decouple(Y, suspension_frf(f, 1199.0), interface=["hub:z"]).response("hub:z", "hub:z")
+    tire = SMALL_SCALE.tire(f).response("hub:z", "hub:z")
+    assert np.abs(T - tire).max() / np.abs(tire).max() < 1e-6
