@@ -21,6 +21,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/fbs_speed.py
+	$(PY) benchmarks/sweep_scaling.py
 
 clean-venv:
 	rm -rf $(VENV)

@@ -91,6 +91,14 @@ _SUSPENSION = {
     "friction": Option(True, (True, False), help="Coulomb bearing friction; False gives the friction-free linear twin"),
 }
 _STINGER = Option("long", ("long", "short", "plastic"), help="stinger: long steel (original), short steel, plastic")
+#: Tire design variants (issue 6 sweeps): factors on the chosen tire's parameters.
+_TIRE_SCALES = {
+    "tire_static_scale": Option(1.0, bounds=(0.3, 3.0), help="factor on the static curve (Eq 141) of the tire"),
+    "tire_dynamic_scale": Option(1.0, bounds=(0.1, 5.0), help="factor on the foam's Maxwell stiffness (the dynamic stiffening)"),
+    "tire_damping_scale": Option(1.0, bounds=(0.1, 10.0), help="factor on the foam's Maxwell damping"),
+    "tread_scale": Option(1.0, bounds=(0.1, 10.0), help="factor on the tread's fore-aft and lateral stiffness"),
+}
+TIRE_SCALE_OPTIONS = tuple(_TIRE_SCALES)
 
 _CONFIGS: dict[str, tuple[str, dict[str, Option]]] = {
     "bare": ("bearing plate alone, driven by a stinger (Fig 73)", {
@@ -103,11 +111,13 @@ _CONFIGS: dict[str, tuple[str, dict[str, Option]]] = {
         "stinger": _STINGER,
         "tire": Option("stock", ("stock", "soft")),
         **_SUSPENSION,
+        **_TIRE_SCALES,
     }),
     "tire_only": ("wheel and tire alone on the road, wire-preloaded (Fig 93)", {
         "tire": Option("stock", ("stock", "soft")),
         "excitation": Option("wire", ("wire", "virtual"), help="wire preload and drive, or an ideal dead-load preload with hub actuators"),
         "preload_n": Option(None, help="wire tension (N); default: the assembled car's static tire load less the wheel's weight"),
+        **_TIRE_SCALES,
     }),
     "suspension_only": ("corner without its wheel (Figs 95, 106; overhead wire)", {
         "support": Option("stinger", ("stinger", "spring", "overhead_wire", "dead_load"), help="what carries the tire's static load at the hub"),
@@ -143,7 +153,7 @@ def resolve_options(config: str, overrides: dict) -> dict:
             if out[k] is not None and (not isinstance(out[k], (int, float)) or out[k] < 0):
                 raise ConfigError(f"{config}: option preload_n must be a non-negative number of N; got {out[k]!r}")
             continue
-        if k == "spring_rate_n_per_m" and isinstance(out[k], int) and not isinstance(out[k], bool):
+        if (k == "spring_rate_n_per_m" or k in _TIRE_SCALES) and isinstance(out[k], int) and not isinstance(out[k], bool):
             out[k] = float(out[k])
         o.check(config, k, out[k])
     return out
@@ -311,17 +321,24 @@ TIRE_SIDES = ("left", "right")
 TIRE_ANCHOR_M = 1.0e4
 
 
-def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict) -> None:
-    """Attach the wheel (spin hinge on the upright, or free) and its tendons to the road plate."""
+def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales: dict | None = None) -> None:
+    """Attach the wheel (spin hinge on the upright, or free) and its tendons to the road plate.
+
+    ``scales`` holds the tire-variant factors (`TIRE_SCALE_OPTIONS`, default 1)."""
     tire = _spec(f"tire_{variant}.xml")
+    scales = {k: float((scales or {}).get(k, 1.0)) for k in _TIRE_SCALES}
+    factor = {"maxwell_stiffness_n_per_m": scales["tire_dynamic_scale"], "maxwell_damping_n_s_per_m": scales["tire_damping_scale"],
+              "tread_x_stiffness_n_per_m": scales["tread_scale"], "tread_y_stiffness_n_per_m": scales["tread_scale"]}
 
     def value(key):
-        return float(calib.get(f"tire_{variant}", {}).get(key, _custom(tire, key)[0]))
+        return factor.get(key, 1.0) * float(calib.get(f"tire_{variant}", {}).get(key, _custom(tire, key)[0]))
 
     k_maxwell, c_maxwell = value("maxwell_stiffness_n_per_m"), value("maxwell_damping_n_s_per_m")
     for side in TIRE_SIDES:
         tire.joint(f"foam_{side}").damping = [0.5 * c_maxwell, 0.0, 0.0]
-    coeffs = _custom(tire, "static_curve_n_mm")
+    # A stiffer or softer static curve keeps the design pose: the ramps are placed for the
+    # scaled curve's deflection under the car's weight.
+    coeffs = _custom(tire, "static_curve_n_mm") * scales["tire_static_scale"]
     lo, hi = _custom(tire, "static_range_mm")
     d_i, k_i = fit_ramps(coeffs, (lo, hi), int(_custom(tire, "static_segments")[0]))
     axle = {side: _site_pos(tire, f"axle_{side}") for side in TIRE_SIDES}
@@ -499,7 +516,7 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     if config in ("assembled", "suspension_only"):
         _add_corner(spec, options, calib)
     if config == "assembled":
-        _add_tire(spec, options["tire"], free=False, calib=calib)
+        _add_tire(spec, options["tire"], free=False, calib=calib, scales=options)
         if options["excitation"] == "stinger":
             _add_stinger(spec, options["stinger"], "tire/wheel", AXLE_END)
         elif options["excitation"] == "wire":
@@ -507,7 +524,7 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     elif config == "tire_only":
         spec.delete(spec.sensor("q:bearing"))
         spec.delete(spec.joint("bearing"))  # no corner: the plate stays put
-        _add_tire(spec, options["tire"], free=True, calib=calib)
+        _add_tire(spec, options["tire"], free=True, calib=calib, scales=options)
         _add_hub_actuators(spec, "tire/centre")
         if options["excitation"] == "wire":
             _add_wire(spec, "tire/centre", from_above=False)

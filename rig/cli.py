@@ -7,6 +7,7 @@
             [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
+    rig sweep SPEC.toml --out DIR [--executor local|dask] [--address HOST:PORT] [--workers N] [--resume]
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the shaker coil and
 divides by the load-cell force when the configuration has a shaker, else the ideal hub actuator
@@ -261,6 +262,21 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import SweepError, SweepSpec, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    try:
+        spec = SweepSpec.from_toml(args.spec)
+        index = run_sweep(spec, args.out, executor=args.executor, workers=args.workers, address=args.address, resume=args.resume)
+    except SweepError as err:
+        raise UsageError(str(err)) from None
+    failed = [j["index"] for j in index["jobs"] if j.get("status") == "failed"]
+    print(f"wrote {args.out}: {index['n_jobs']} jobs, {len(failed)} failed" + (f" ({failed})" if failed else ""))
+    return 1 if failed else 0
+
+
 def _one_line_warning(message, category, filename, lineno, line=None) -> str:
     return f"rig: warning: {message}\n"
 
@@ -297,12 +313,19 @@ def main(argv: list[str] | None = None) -> int:
     export = sub.add_parser("export", help="write an FRF file as UFF dataset 58")
     export.add_argument("file", type=Path)
     export.add_argument("--uff", type=Path, required=True)
+    sweep = sub.add_parser("sweep", help="tire design sweep: many variants, predicted by FBS recoupling")
+    sweep.add_argument("spec", type=Path, help="TOML specification (see rig.sweep.SweepSpec.from_toml)")
+    sweep.add_argument("--out", type=Path, required=True)
+    sweep.add_argument("--executor", choices=("local", "dask"), default="local", help="local process pool, or Dask")
+    sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
+    sweep.add_argument("--workers", type=int, help="workers (default: all cores)")
+    sweep.add_argument("--resume", action="store_true", help="skip the jobs already in --out")
 
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
-    commands = {"configs": cmd_configs, "linear": cmd_linear, "run": cmd_run, "show": cmd_show, "export": cmd_export}
+    commands = {"configs": cmd_configs, "linear": cmd_linear, "run": cmd_run, "show": cmd_show, "export": cmd_export, "sweep": cmd_sweep}
     try:
         return commands[args.command](args)
     except UsageError as err:

@@ -58,7 +58,9 @@ def test_configs_lists_the_seed_configurations():
     "config, options, message",
     [
         ("rolling_road", {}, "unknown configuration 'rolling_road'; valid: bare, assembled, tire_only, suspension_only"),
-        ("assembled", {"tyre": "soft"}, "assembled: unknown option 'tyre'; valid: excitation, stinger, tire, spring_rate_n_per_m, damper, bearings, friction"),
+        ("assembled", {"tyre": "soft"}, "assembled: unknown option 'tyre'; valid: excitation, stinger, tire, spring_rate_n_per_m, damper, bearings, friction, "
+         "tire_static_scale, tire_dynamic_scale, tire_damping_scale, tread_scale"),
+        ("tire_only", {"tire_dynamic_scale": 20.0}, "tire_only: option tire_dynamic_scale=20.0 is outside [0.1, 5.0]"),
         ("assembled", {"tire": "slick"}, "assembled: option tire='slick' is not one of 'stock', 'soft'"),
         ("assembled", {"spring_rate_n_per_m": 2000.0}, "assembled: option spring_rate_n_per_m=2000.0 is outside [824.0, 1538.0]"),
         ("tire_only", {"preload_n": -1.0}, "tire_only: option preload_n must be a non-negative number of N; got -1.0"),
@@ -243,3 +245,23 @@ def test_bearing_presliding_terms_scale_with_its_friction_force():
         friction = rough.dof_frictionloss[rough.jnt_dofadr[j]]
         assert smooth.jnt_stiffness[j] == pytest.approx(cal["presliding_stiffness_n_per_m"] * friction / cal["reference_friction_n"], rel=1e-9)
     assert smooth.jnt_stiffness[j] < 1e-6  # the bare plate
+
+
+def test_tire_variant_factors_act_and_keep_the_design_pose():
+    """`tire_*_scale` options (the sweeps' variants): a stiffer foam raises the tire-alone peak,
+    a stiffer static curve still seats the car at its design ride height (the ramps are placed
+    for the scaled curve), and the factors reach the tendons they name."""
+    from rig.linear import measured_frf
+
+    f = np.arange(30.0, 70.0, 0.05)
+    peak = lambda m: peak_frequencies(f, measured_frf(m, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell"))
+    assert peak(model("tire_only", (("tire_dynamic_scale", 1.3),)))[0] > 1.05 * peak(model("tire_only"))[0]
+    hub = lambda m: settled_data(m).site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/centre")][2]
+    base = model("assembled", (("excitation", "virtual"),), friction=False)
+    stiff = model("assembled", (("excitation", "virtual"), ("tire_static_scale", 1.2), ("tread_scale", 2.0)), friction=False)
+    mujoco.mj_forward(base, settled_data(base))
+    mujoco.mj_forward(stiff, settled_data(stiff))
+    assert hub(stiff) == pytest.approx(hub(base), abs=2e-5)
+    t = lambda m, name: m.tendon_stiffness[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name)]
+    assert t(stiff, "tire/static_left_0") == pytest.approx(1.2 * t(base, "tire/static_left_0"), rel=1e-9)
+    assert t(stiff, "tire/tread_y") == pytest.approx(2.0 * t(base, "tire/tread_y"), rel=1e-9)

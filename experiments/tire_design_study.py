@@ -1,0 +1,132 @@
+"""Tire design study (issue 6): sweep tire variants around the stock tire, predict each
+assembled car by FBS recoupling with the suspension decoupled once from the stock car, and
+validate a random share against full simulations of the car with that tire.
+
+Variants: Latin hypercube (log-uniform) over the static-curve, foam-stiffening, foam-damping
+and tread factors (`rig.assembly.TIRE_SCALE_OPTIONS`). Errors are on the top peak (25-70 Hz)
+of the hub z accelerance: frequency (%) and level (dB), against the variant's distance from
+the stock tire the suspension was decoupled with (the norm of the log factors).
+
+    python experiments/tire_design_study.py [--out DIR] [--samples N] [--executor local|dask]
+        [--address HOST:PORT] [--workers N] [--resume]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fbs.peaks import find_peaks
+from rig.report import default_out_dir, write_report, write_summary
+from rig.sweep import SweepSpec, read_job, run_sweep
+
+PARAMETERS = {"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4], "tire_damping_scale": [0.5, 2.0],
+              "tread_scale": [0.5, 2.0]}
+
+
+def top_peak(f, h):
+    acc = -((2 * math.pi * f) ** 2) * h
+    peaks = [p for p in find_peaks(f, acc) if 25.0 <= p.frequency_hz <= 70.0]
+    return max(peaks, key=lambda p: p.magnitude_db) if peaks else None
+
+
+def band_max_db(f, h, lo, hi):
+    acc = np.abs(-((2 * math.pi * f) ** 2) * h)
+    return float(20 * np.log10(acc[(f >= lo) & (f <= hi)].max()))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir("tire_design_study"))
+    parser.add_argument("--samples", type=int, default=120)
+    parser.add_argument("--executor", choices=("local", "dask"), default="local")
+    parser.add_argument("--address")
+    parser.add_argument("--workers", type=int)
+    parser.add_argument("--resume", action="store_true")
+    args = parser.parse_args(argv)
+    if args.samples < 1:
+        parser.error(f"--samples must be >= 1, got {args.samples}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    spec = SweepSpec(parameters=PARAMETERS, samples=args.samples, seed=0, validate_fraction=0.1, f_min=5.0, f_max=70.0, df=0.1,
+                     name="tire_design_study")
+    index = run_sweep(spec, args.out / "sweep", executor=args.executor, workers=args.workers, address=args.address, resume=args.resume)
+    rows, errs = [], []
+    for j in index["jobs"]:
+        if j.get("status") != "done":
+            continue
+        r = read_job(args.out / "sweep", j["index"])
+        f = r["frequency_hz"]
+        p = top_peak(f, r["predicted"])
+        row = {"index": j["index"], **j["parameters"],
+               "distance": float(np.linalg.norm(np.log(list(j["parameters"].values())))),
+               "predicted_peak_hz": p.frequency_hz if p else float("nan"), "predicted_peak_db": p.magnitude_db if p else float("nan"),
+               "predicted_10_20_max_db": band_max_db(f, r["predicted"], 10, 20), "predicted_40_60_max_db": band_max_db(f, r["predicted"], 40, 60),
+               "predict_s": r["predict_s"], "couple_s": r["couple_s"]}
+        if "simulated" in r:
+            s = top_peak(f, r["simulated"])
+            row.update(simulated_peak_hz=s.frequency_hz, simulated_peak_db=s.magnitude_db, simulate_s=r["simulate_s"],
+                       peak_error_pct=100 * abs(p.frequency_hz / s.frequency_hz - 1), level_error_db=p.magnitude_db - s.magnitude_db)
+            errs.append(row)
+        rows.append(row)
+    val = np.array([e["peak_error_pct"] for e in errs]) if errs else np.array([np.nan])
+    sim_s = np.mean([e["simulate_s"] for e in errs]) if errs else float("nan")
+    summary = {
+        "n_variants": len(rows),
+        "failed": [j["index"] for j in index["jobs"] if j.get("status") == "failed"],
+        "validated": len(errs),
+        "max_peak_error_pct_validated": float(np.max(val)),
+        "median_peak_error_pct_validated": float(np.median(val)),
+        "max_level_error_db_validated": float(np.max(np.abs([e["level_error_db"] for e in errs]))) if errs else float("nan"),
+        "recouple_vs_simulate_speedup": float(sim_s / np.mean([r["couple_s"] for r in rows])),
+        "tire_test_and_recouple_vs_simulate_speedup": float(sim_s / np.mean([r["predict_s"] for r in rows])),
+        "error_vs_distance": [(round(e["distance"], 4), round(e["peak_error_pct"], 4)) for e in sorted(errs, key=lambda e: e["distance"])],
+        "executor": args.executor,
+        "wall_s": time.perf_counter() - t0,
+    }
+    write_summary(args.out, summary)
+    (args.out / "variants.json").write_text(json.dumps(rows, indent=1) + "\n")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    k = [r["tire_dynamic_scale"] for r in rows]
+    a1.scatter(k, [r["predicted_10_20_max_db"] for r in rows], s=10, label="10-20 Hz")
+    a1.scatter(k, [r["predicted_40_60_max_db"] for r in rows], s=10, label="40-60 Hz")
+    a1.set_xlabel("tire dynamic stiffness factor")
+    a1.set_ylabel("peak unsprung accelerance (dB re 1/kg)")
+    a1.legend()
+    a1.set_title("Ride comfort: predicted by recoupling")
+    a2.scatter([e["distance"] for e in errs], [e["peak_error_pct"] for e in errs], s=16)
+    a2.set_xlabel("distance from the stock tire, |log factors|")
+    a2.set_ylabel("top-peak error, recoupled vs simulated (%)")
+    a2.set_title(f"{len(errs)} validated variants")
+    for ax in (a1, a2):
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(args.out / "tire_design.png", dpi=120)
+    plt.close(fig)
+    write_report(args.out, "Tire design study: recoupling against full simulation", [
+        ("variants", "", summary["n_variants"], f"{len(summary['failed'])} failed"),
+        ("validated by full simulation", "10 %", summary["validated"], ""),
+        ("max top-peak error, validated (%)", "", round(summary["max_peak_error_pct_validated"], 3), ""),
+        ("median top-peak error, validated (%)", "", round(summary["median_peak_error_pct_validated"], 3), ""),
+        ("max top-peak level error (dB)", "", round(summary["max_level_error_db_validated"], 3), ""),
+        ("speed-up, recoupling alone vs full simulation", "", round(summary["recouple_vs_simulate_speedup"], 1), ""),
+        ("speed-up, tire test + recoupling vs full simulation", "", round(summary["tire_test_and_recouple_vs_simulate_speedup"], 2), ""),
+    ], notes="Regenerate: `python experiments/tire_design_study.py`.")
+    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
+    print(json.dumps({k: v for k, v in summary.items() if k != "error_vs_distance"}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Tire design sweeps (rig.sweep): specification, sampling, executors, resume and failures."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rig.cli import main
+from rig.sweep import SweepError, SweepSpec, read_job, run_sweep
+
+FAST = dict(f_min=30.0, f_max=70.0, df=1.0)
+
+
+def spec(**kw):
+    base = dict(parameters={"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4]}, samples=3, seed=5,
+                validate_fraction=0.0, **FAST)
+    base.update(kw)
+    return SweepSpec(**base)
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(parameters={"tyre_scale": [0.5, 2]}), "parameter 'tyre_scale' is not sweepable; valid: tire_static_scale"),
+    (dict(parameters={"tire_static_scale": [2.0, 1.0]}), "parameter tire_static_scale: latin_hypercube needs [lo, hi] with 0 < lo < hi"),
+    (dict(sampling="sobol"), "sampling 'sobol' is not one of latin_hypercube, full_factorial"),
+    (dict(validate_fraction=1.5), "validate_fraction must lie in [0, 1]; got 1.5"),
+])
+def test_bad_specifications_are_refused_by_name(kw, message):
+    with pytest.raises(SweepError) as info:
+        spec(**kw)
+    assert str(info.value).startswith(message)
+
+
+def test_latin_hypercube_is_seeded_stratified_and_in_range():
+    s = spec(samples=40)
+    a, b = s.points(), s.points()
+    assert a == b and len(a) == 40
+    x = np.log([p["tire_static_scale"] for p in a])
+    lo, hi = np.log(0.8), np.log(1.25)
+    assert np.all((x >= lo) & (x <= hi))
+    # one point in each of the 40 equal (log) strata
+    assert sorted(np.floor((x - lo) / (hi - lo) * 40).astype(int)) == list(range(40))
+    assert spec(samples=40, seed=6).points() != a
+
+
+def test_full_factorial_and_the_validated_share():
+    s = spec(sampling="full_factorial", parameters={"tire_static_scale": [0.9, 1.0, 1.1], "tread_scale": [0.5, 2.0]},
+             validate_fraction=0.5)
+    pts = s.points()
+    assert len(pts) == 6 and {p["tread_scale"] for p in pts} == {0.5, 2.0}
+    assert len(s.validated(len(pts))) == 3 and s.validated(6) == s.validated(6)
+
+
+def test_toml_spec_and_cli_errors(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text('samples = 2\nsed = 1\n[parameters]\ntire_static_scale = [0.9, 1.1]\n')
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err.strip().startswith(f"rig: {path}: unknown key(s) sed; valid:")
+    assert main(["sweep", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o")]) == 2
+    path.write_text('samples = 2\n[frequency]\nf_min = 30.0\nf_max = 40.0\ndf = 2.0\n[parameters]\ntire_dynamic_scale = [0.9, 1.1]\n')
+    s = SweepSpec.from_toml(path)
+    assert s.samples == 2 and s.df == 2.0 and list(s.parameters) == ["tire_dynamic_scale"]
+
+
+def test_local_and_dask_executors_give_identical_results(tmp_path):
+    """The same jobs on a local process pool and on a Dask LocalCluster, bit for bit; the
+    validated point's prediction matches its full simulation (recoupling is exact here up to
+    the hub-z interface's neglect of the hub rotations)."""
+    s = spec(samples=2, validate_fraction=0.5)
+    run_sweep(s, tmp_path / "local", executor="local", workers=2, progress=False)
+    run_sweep(s, tmp_path / "dask", executor="dask", workers=2, progress=False)
+    for i in range(2):
+        a, b = read_job(tmp_path / "local", i), read_job(tmp_path / "dask", i)
+        assert np.array_equal(a["predicted"], b["predicted"]) and np.array_equal(a["tire"], b["tire"])
+    checked = [i for i in range(2) if "simulated" in read_job(tmp_path / "local", i)]
+    assert len(checked) == 1
+    r = read_job(tmp_path / "local", checked[0])
+    assert np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max() < 0.2
+
+
+def test_resume_redoes_only_missing_jobs_and_a_bad_point_loses_nothing(tmp_path):
+    s = spec(sampling="full_factorial", parameters={"tire_static_scale": [1.0, 1.1, 50.0]})  # 50: outside the option's bounds
+    index = run_sweep(s, tmp_path, workers=2, progress=False)
+    status = {j["index"]: j for j in index["jobs"]}
+    assert status[0]["status"] == status[1]["status"] == "done"
+    assert status[2]["status"] == "failed" and status[2]["attempts"] == 2 and "outside" in status[2]["error"]
+    before = read_job(tmp_path, 1)["predicted"]
+    (tmp_path / "jobs" / "job_00001.h5").unlink()
+    index = run_sweep(s, tmp_path, workers=2, resume=True, progress=False)
+    status = {j["index"]: j for j in index["jobs"]}
+    assert status[0].get("resumed") is True and "resumed" not in status[1]
+    assert np.array_equal(read_job(tmp_path, 1)["predicted"], before)
+    assert json.loads((tmp_path / "index.json").read_text())["n_jobs"] == 3
