@@ -22,6 +22,7 @@ import sys
 import time
 import tomllib
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -247,8 +248,12 @@ def make_executor(kind: str = "local", *, workers: int | None = None, address: s
 
 
 def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Executor = "local", workers: int | None = None,
-              address: str | None = None, resume: bool = False, progress: bool = True) -> dict:
-    """Run (or resume) a sweep; returns the final index (also in ``out_dir/index.json``)."""
+              address: str | None = None, resume: bool = False, progress: bool = True, job_function=run_job) -> dict:
+    """Run (or resume) a sweep; returns the final index (also in ``out_dir/index.json``).
+
+    A job that raises, or whose worker process dies (the local pool is then rebuilt), is
+    retried once and then marked failed; Dask reschedules work from lost workers itself.
+    ``job_function`` (a picklable ``Job -> dict``) defaults to `run_job`."""
     out_dir = Path(out_dir)
     (out_dir / "jobs").mkdir(parents=True, exist_ok=True)
     f = spec.frequency_hz
@@ -268,15 +273,26 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
                 pass
         todo.append(j)
     _write_index(out_dir, spec, jobs, status)
-    if isinstance(executor, str):
+    owned = isinstance(executor, str)
+    if owned:
         pool, close = make_executor(executor, workers=workers, address=address)
     else:
         pool, close = executor, (lambda: None)
     t0 = time.perf_counter()
     done = len(jobs) - len(todo)
+
+    def submit(j):
+        nonlocal pool, close
+        try:
+            return pool.submit(job_function, j)
+        except BrokenProcessPool:  # a worker died: rebuild the local pool
+            close()
+            pool, close = make_executor(executor, workers=workers, address=address)
+            return pool.submit(job_function, j)
+
     try:
         attempts = {j.index: 0 for j in todo}
-        pending = {pool.submit(run_job, j): j for j in todo}
+        pending = {submit(j): j for j in todo}
         while pending:
             for fut in as_completed(list(pending)):
                 j = pending.pop(fut)
@@ -287,7 +303,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
                     done += 1
                 except Exception as exc:  # noqa: BLE001 - a bad point must not lose the others
                     if attempts[j.index] < 2:
-                        pending[pool.submit(run_job, j)] = j
+                        pending[submit(j)] = j
                         status[j.index] = {"status": "retrying", "error": repr(exc)[:300]}
                     else:
                         status[j.index] = {"status": "failed", "attempts": attempts[j.index], "error": repr(exc)[:300]}

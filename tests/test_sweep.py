@@ -90,3 +90,26 @@ def test_resume_redoes_only_missing_jobs_and_a_bad_point_loses_nothing(tmp_path)
     assert status[0].get("resumed") is True and "resumed" not in status[1]
     assert np.array_equal(read_job(tmp_path, 1)["predicted"], before)
     assert json.loads((tmp_path / "index.json").read_text())["n_jobs"] == 3
+
+
+def _dies_once(job):
+    """Kills its own worker process the first time it sees job 1 (a marker file remembers)."""
+    import os
+    from pathlib import Path
+
+    from rig.sweep import run_job
+
+    marker = Path(os.environ["RIG_TEST_MARKER"])
+    if job.index == 1 and not marker.exists():
+        marker.write_text("killed")
+        os._exit(9)
+    return run_job(job)
+
+
+def test_a_killed_worker_is_retried_and_the_sweep_finishes(tmp_path, monkeypatch):
+    monkeypatch.setenv("RIG_TEST_MARKER", str(tmp_path / "marker"))
+    index = run_sweep(spec(samples=3), tmp_path / "out", workers=2, progress=False, job_function=_dies_once)
+    status = {j["index"]: j for j in index["jobs"]}
+    assert (tmp_path / "marker").exists()
+    assert all(status[i]["status"] == "done" for i in range(3))
+    assert status[1]["attempts"] == 2
