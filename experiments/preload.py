@@ -8,7 +8,7 @@ The recovered suspension is then recoupled with the matched tire and compared wi
 simulated assembled car: the error is max |recoupled - simulated| / max |simulated| of the hub
 z accelerance over 5-60 Hz, in percent.
 
-    python experiments/preload.py [--out DIR] [--mismatch FACTOR] [--df HZ]
+    python experiments/preload.py [--out DIR] [--rerun FILE.rrd] [--mismatch FACTOR] [--df HZ]
 """
 
 from __future__ import annotations
@@ -51,6 +51,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=default_out_dir("preload"))
     parser.add_argument("--mismatch", type=float, default=1.5, help="mismatched preload / matched preload")
     parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
+    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
     args = parser.parse_args(argv)
     if not args.df > 0 or not args.mismatch > 0:
         parser.error("--df and --mismatch must be > 0")
@@ -68,6 +69,13 @@ def main(argv=None) -> int:
                  Curve(f, accelerance(f, zz(frfs["recoupled_mismatched"])), f"via tire at {args.mismatch:g} x preload", ":")],
                 title="Recoupled car, suspension decoupled with a tire at two preloads", ylabel="accelerance (1/kg)")
     write_summary(args.out, summary)
+    if args.rerun:
+        from rig.viewer import close_recording, log_frf, open_recording
+
+        rec = open_recording(args.rerun)
+        for name, frf in frfs.items():
+            log_frf(rec, name, frf.to("accelerance"))
+        close_recording(rec)
     write_report(args.out, "Preload: decoupling with a tire tested at the wrong load (seed §5.2)", [
         ("max error, tire at matched preload (%)", "exact in the linear model", round(summary["error_matched_pct"], 4), ""),
         (f"max error, tire at {args.mismatch:g} x preload (%)", "decoupling fails (6.2 % stiffness shift)", round(summary["error_mismatched_pct"], 2), ""),

@@ -185,12 +185,12 @@ def main(argv=None) -> int:
                                  Curve(f, acc("assembled_short_stinger"), "assembled", "--")], "Suspension alone (cf. Figs 96-98)")
     phase_figure(args.out / "arm_phase.png", short, f)
     if args.rerun:
-        from rig.viewer import log_frf, open_recording
+        from rig.viewer import close_recording, log_frf, open_recording
 
         rec = open_recording(args.rerun)
         for name, (frf, _, _) in frfs.items():
             log_frf(rec, name, frf)
-        rec.flush()
+        close_recording(rec)
     rows = [
         ("bare rig flatness 1-60 Hz (dB)", SEED["bare_rig_flatness_db"], round(summary["bare_rig_flatness_db"], 3), ""),
         ("first vertical mode, 1 bearing (Hz)", 9.0, round(f1, 2), rel_dev(f1, 9.0)),

@@ -219,13 +219,13 @@ def main(argv=None) -> int:
                                              Curve(lines, acc(R_stiff), "recoupled with the stiff spring", "-.")],
                 title="Nonlinear foam tire (cf. seed Figs 69-72)", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import log_frf, open_recording
+        from rig.viewer import close_recording, log_frf, open_recording
 
         rec = open_recording(args.rerun)
         for name, frf in (("linear_mujoco", Y_lin), ("linear_analytic", Y_ana), ("nonlinear_stock", Y_nl), ("nonlinear_stiff", Y_nl_stiff),
                           ("recoupled_stiff", R_stiff)):
             log_frf(rec, name, frf.to("accelerance"))
-        rec.flush()
+        close_recording(rec)
     lo, hi = summary["nonlinear_deflection_range_mm"]
     rows = [
         ("linear peaks, unsprung receptance (Hz)", "4.5, 17.25 (Table 4 prints 1119 N/m; 4.34, 17.17 with 1199)", summary["linear_peaks_hz"], ""),

@@ -174,12 +174,12 @@ def main(argv=None) -> int:
                  Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support, z only", ":")],
                 title="Decoupled tire with the full hub interface", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import log_frf, open_recording
+        from rig.viewer import close_recording, log_frf, open_recording
 
         rec = open_recording(args.rerun)
         for name, frf in c.items():
             log_frf(rec, name, frf.to("accelerance"))
-        rec.flush()
+        close_recording(rec)
     tp = summary["tire_alone_peak_hz"]
     rows = [
         ("tire alone peak (Hz)", SEED_TIRE_HZ, round(tp, 2), rel_dev(tp, SEED_TIRE_HZ)),

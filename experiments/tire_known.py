@@ -145,13 +145,13 @@ def main(argv=None) -> int:
                      Curve(f, accelerance(f, zz(res[case]["assembled_stock"])), "simulated, stock tire", ":")],
                     title=f"Soft tire recoupled, {title} (cf. Figs 112-114)", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import log_frf, open_recording
+        from rig.viewer import close_recording, log_frf, open_recording
 
         rec = open_recording(args.rerun)
         for case, frfs in res.items():
             for name, frf in frfs.items():
                 log_frf(rec, f"{case}/{name}", frf.select(["hub:z"], ["hub:z"]).to("accelerance"))
-        rec.flush()
+        close_recording(rec)
     rows = [
         ("stock tire alone (Hz)", 47.3, round(summary["tire_alone_peak_hz"], 2), rel_dev(summary["tire_alone_peak_hz"], 47.3)),
         ("soft tire alone (Hz)", 39.8, round(summary["soft_tire_alone_peak_hz"], 2), rel_dev(summary["soft_tire_alone_peak_hz"], 39.8)),

@@ -120,7 +120,7 @@ def _record(args, model, frf, record: dict | None = None) -> None:
     if args.rerun is None and not args.spawn:
         return
     from .assembly import settled_data
-    from .viewer import log_frf, log_model, log_series, open_recording
+    from .viewer import close_recording, log_frf, log_model, log_series, open_recording
 
     rec = open_recording(args.rerun, spawn=args.spawn)
     if record:
@@ -138,7 +138,7 @@ def _record(args, model, frf, record: dict | None = None) -> None:
     else:
         log_model(rec, model, settled_data(model).qpos[None], np.array([0.0]))
     log_frf(rec, args.config, frf)
-    rec.flush()
+    close_recording(rec)
     if args.rerun is not None:
         print(f"wrote {args.rerun}")
 

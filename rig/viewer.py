@@ -23,7 +23,7 @@ import rerun as rr
 
 import fbs
 
-__all__ = ["open_recording", "log_model", "log_series", "log_frf", "entity_paths"]
+__all__ = ["open_recording", "close_recording", "log_model", "log_series", "log_frf", "entity_paths"]
 
 APP_ID = "virtual-shaker-rig"
 
@@ -36,6 +36,12 @@ def open_recording(path: str | Path | None = None, *, spawn: bool = False) -> rr
     if spawn:
         rec.spawn()
     return rec
+
+
+def close_recording(rec: rr.RecordingStream) -> None:
+    """Flush and disconnect, so a saved ``.rrd`` is complete (footer written) on return."""
+    rec.flush()
+    rec.disconnect()
 
 
 def _name(label: str) -> str:

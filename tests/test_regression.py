@@ -64,3 +64,27 @@ def test_small_scale_mujoco_model_is_the_closed_form():
     T = fbs.decouple(Y, suspension_frf(f, 1199.0), interface=["hub:z"]).response("hub:z", "hub:z")
     tire = SMALL_SCALE.tire(f).response("hub:z", "hub:z")
     assert np.abs(T - tire).max() / np.abs(tire).max() < 1e-6
+
+
+def test_the_flagship_writes_its_outputs_and_a_recording(tmp_path):
+    """`experiments/tire_known.py --rerun`: frfs.h5, summary.json with the issue's keys, the
+    report table, and a recording whose entities hold every configuration's FRF."""
+    import json
+
+    from rig.store import read_frfs
+    from rig.viewer import entity_paths
+    from tire_known import main
+
+    assert main(["--out", str(tmp_path), "--rerun", str(tmp_path / "tk.rrd"), "--df", "0.5"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("tire_alone_peak_hz", "soft_tire_alone_peak_hz", "assembled_peaks_10_20_hz", "recoupled_soft_peaks_hz",
+                "simulated_soft_peaks_hz", "max_peak_offset_pct", "max_peak_offset_pct_full_interface", "top_peak_offset_pct",
+                "top_peak_db_offset"):
+        assert key in summary
+    groups = read_frfs(tmp_path / "frfs.h5")
+    assert {"vertical_recoupled_soft", "full_recoupled_soft", "vertical_assembled_soft"} <= set(groups)
+    paths = entity_paths(tmp_path / "tk.rrd")
+    for case in ("vertical", "full"):
+        for name in ("tire_stock", "tire_soft", "assembled_stock", "assembled_soft", "suspension", "recoupled_soft"):
+            assert any(p.startswith(f"/frf/{case}_{name}/hub_z/hub_z/") for p in paths), (case, name)
+    assert "| worst matched peak offset, hub z (%) | 6.6 |" in (tmp_path / "report.md").read_text()
