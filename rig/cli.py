@@ -15,7 +15,8 @@ divides by the load-cell force when the configuration has a shaker, else the ide
 model and the FRF for the rerun viewer, `--spawn` opens it. A sweep lasts 1/df s (plus --tail-s,
 default 3 s, of silence); random is burst random with --averages frames of 1/df s; both store H1 under CONFIG and
 H2 under CONFIG_H2, with coherence. A stepped
-sine checkpoints every finished batch of lines into --out; `--resume` continues from it.
+sine checkpoints every finished batch of lines into --out; `--resume` continues from it; it
+stores each line's last measured cycle (force and responses) under raw/last_cycle_<f>_hz_*.
 """
 
 from __future__ import annotations
@@ -103,7 +104,12 @@ def _save(path: Path, name: str, frf, coherence, parameters: dict, h2=None, reco
     from .store import StoredFRF, provenance, write_frfs
 
     raw = {}
-    if record:  # the time series the FRF came from: load-cell/commanded force and responses
+    if record and "last_cycles" in record:  # stepped sine: each line's last measured cycle
+        dt = record["timestep_s"]
+        for f_hz, (force, response) in sorted(record["last_cycles"].items()):
+            raw[f"last_cycle_{f_hz:.4f}_hz_force_n"] = (force, dt)
+            raw[f"last_cycle_{f_hz:.4f}_hz_response"] = (response, dt)
+    elif record:  # the time series the FRF came from: load-cell/commanded force and responses
         dt = float(record["time_s"][1] - record["time_s"][0])
         raw = {"force_n": (record["force_n"], dt), "response": (record["response"], dt)}
     groups = {name: StoredFRF(frf, coherence, provenance(parameters), raw)}
@@ -206,9 +212,11 @@ def cmd_run(args) -> int:
             exc = SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
             if not args.resume and args.out.exists():
                 args.out.unlink()  # a fresh test: no stale checkpoint
+            cycles: dict = {}
             frf = stepped_sine(m, exc, input=drive, outputs=outputs, quantity=args.quantity,
-                               progress=sys.stderr.isatty(), label=args.config, checkpoint=args.out)
+                               progress=sys.stderr.isatty(), label=args.config, checkpoint=args.out, record=cycles)
             coh = None
+            saved_cycles = cycles
         else:
             exc = Multisine(f_min=args.f_min, f_max=args.f_max, resolution_hz=args.df, level_n=args.level)
             record = {}
@@ -218,7 +226,8 @@ def cmd_run(args) -> int:
         raise UsageError(str(err)) from None
     _save(args.out, args.config, frf, coh, {"command": "run", "config": args.config, "options": options,
                                             "excitation": args.excitation, "level_n": args.level,
-                                            "averages": args.averages, "seed": args.seed}, h2, record)
+                                            "averages": args.averages, "seed": args.seed}, h2,
+          saved_cycles if args.excitation == "stepped-sine" else record)
     _record(args, m, frf, record)
     return 0
 

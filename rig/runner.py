@@ -83,7 +83,10 @@ class _Readout:
 
     def time_series(self, sensordata: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Responses ``(n_step, n_out)`` and force ``(n_step,)`` from one trajectory's sensors."""
-        raw = sensordata[:, self.rows] - self.y0
+        return self.mapped(sensordata[:, self.rows] - self.y0, command)
+
+    def mapped(self, raw: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Responses and force from sensor rows already taken about the settled state."""
         y = np.empty((raw.shape[0], len(self.maps)))
         start = 0
         for j, (r, M) in enumerate(self.maps):
@@ -180,6 +183,7 @@ def stepped_sine(
     progress: bool = False,
     label: str = "stepped sine",
     checkpoint: str | os.PathLike | None = None,
+    record: dict | None = None,
 ) -> fbs.FRF:
     """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`).
 
@@ -190,6 +194,9 @@ def stepped_sine(
     ``checkpoint`` names an HDF5 file that receives every finished batch of lines; run again
     with the same file after an interrupt and the finished lines are not redone.
     Deterministic: the same model and excitation give the same FRF bit for bit.
+    A ``record`` dict receives each line's last measured cycle as the analyser saw it (with
+    the noise, if any): ``last_cycles`` maps the line (Hz) to ``(force_n (n,), response (n,
+    n_out))``, plus ``outputs`` and ``timestep_s``. Lines finished before a resume have none.
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
@@ -235,6 +242,10 @@ def stepped_sine(
                 rng = np.random.default_rng([noise.seed, int(k)])
                 y = y + noise.response_rms * rng.standard_normal(y.shape)
                 force = force + noise.force_rms_n * rng.standard_normal(force.shape)
+            if record is not None:
+                n_cycle = min(y.shape[0], int(round(1.0 / (lines[k] * dt))))
+                yy, ff = readout.mapped(y[-n_cycle:], force[-n_cycle:])
+                record.setdefault("last_cycles", {})[float(lines[k])] = (ff.copy(), yy.copy())
             Y = demodulate(y, dt, lines[k])
             f_amp = demodulate(force, dt, lines[k]) if lc_w is None else Y[readout.n_response_rows :] @ lc_w
             start_col = 0
@@ -247,6 +258,8 @@ def stepped_sine(
 
             write_checkpoint(checkpoint, label, lines, H, done, outputs, [readout.input_label], fingerprint)
         _progress(int(done.sum()), lines.size, label, progress)
+    if record is not None:
+        record.update(outputs=list(outputs), timestep_s=dt)
     return fbs.FRF(lines, H, outputs, [readout.input_label], "receptance").to(quantity)
 
 

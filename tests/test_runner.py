@@ -150,3 +150,22 @@ def test_interrupted_stepped_sine_resumes_without_redoing_lines(tmp_path, monkey
     resumed = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, checkpoint=path)
     assert sum(calls) == exc.frequency_hz.size - 3  # the first batch is not redone
     np.testing.assert_array_equal(resumed.H, reference.H)
+
+
+def test_stepped_sine_keeps_each_lines_last_cycle():
+    """The record holds one whole measured cycle per line: the commanded force at the test
+    level, and responses whose one-cycle demodulation reproduces the line's FRF."""
+    from rig.frf import demodulate
+
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    exc = SteppedSine(f_min=10.0, f_max=40.0, df=30.0, level_n=0.05, settle_cycles=30, settle_s=4.0, measure_cycles=10)
+    record = {}
+    H = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, record=record)
+    dt = record["timestep_s"]
+    assert record["outputs"] == OUTPUTS and set(record["last_cycles"]) == {10.0, 40.0}
+    for k, f in enumerate(exc.frequency_hz):
+        force, y = record["last_cycles"][float(f)]
+        assert force.shape[0] == y.shape[0] == round(1 / (f * dt)) and y.shape[1] == 2
+        assert np.abs(force).max() == pytest.approx(0.05, rel=1e-3)
+        one = demodulate(y, dt, f) / demodulate(force, dt, f)
+        np.testing.assert_allclose(one, H.H[k, :, 0], rtol=2e-3)

@@ -127,6 +127,19 @@ def test_run_drives_the_shaker_and_divides_by_the_load_cell(tmp_path):
     assert np.abs(got.H / want.H - 1).max() < 1e-3
 
 
+def test_run_stepped_sine_stores_each_lines_last_cycle(tmp_path):
+    """Through the shaker: the stored cycles are the load-cell force and the responses."""
+    out = tmp_path / "ss.h5"
+    argv = ["run", "tire_only", "--excitation", "stepped-sine", "--f-min", "40", "--f-max", "50", "--df", "10",
+            "--level", "0.05", "--out", str(out)]
+    assert main(argv) == 0
+    raw = read_frfs(out)["tire_only"].raw
+    assert sorted(raw) == ["last_cycle_40.0000_hz_force_n", "last_cycle_40.0000_hz_response",
+                           "last_cycle_50.0000_hz_force_n", "last_cycle_50.0000_hz_response"]
+    force, dt = raw["last_cycle_50.0000_hz_force_n"]
+    assert force.shape == (round(1 / (50 * dt)),) and np.abs(force).max() > 0
+
+
 def test_export_uff_round_trip(tmp_path):
     import pyuff
 
