@@ -9,7 +9,7 @@
     <default class="arm">
       <geom material="plastic" type="capsule" size="0.004"/>
       <!-- Compliant bend/twist joints of a flexible-ish plastic arm; stiffness and damping
-           are set by rig.build from the calibrated frequencies (models/calibration.json). -->
+           are set by rig.build from models/calibration.json (N m/rad, N m s/rad). -->
       <joint type="hinge" stiffness="1" damping="0.001"/>
     </default>
     <default class="pivot">
