@@ -29,7 +29,6 @@ and a report to DIR (default results/calibrate/).
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import math
 import sys
@@ -42,7 +41,8 @@ from scipy.optimize import brentq, minimize
 
 import rig
 import rig.assembly as assembly
-from fbs.peaks import find_peaks, peak_frequencies
+from fbs.peaks import find_peaks, highest_peak, peak_frequencies
+from rig.checks import first_vertical_mode, linear_modes
 from rig.linear import measured_frf
 from rig.press import eq141_force_n, press_test
 from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
@@ -105,8 +105,8 @@ def tire_alone_peak(cal: Calibration, tire: str, f) -> float:
     cal.changed()
     m = rig.build("tire_only", tire=tire)
     H = measured_frf(m, outputs=["hub:z"], frequency_hz=f)
-    peaks = find_peaks(f, H.response("hub:z", "loadcell"))
-    return max(peaks, key=lambda p: p.magnitude_db).frequency_hz if peaks else float("nan")
+    peak = highest_peak(f, H.response("hub:z", "loadcell"))
+    return peak.frequency_hz if peak else float("nan")
 
 
 def _set_maxwell(cal: Calibration, tire: str, k1: float, omega_tau: float) -> None:
@@ -172,25 +172,6 @@ def reference_friction(cal: Calibration) -> float:
 
 
 
-def modes(m: mujoco.MjModel) -> list[tuple[float, float, float]]:
-    """(natural frequency Hz, damping ratio, bearing share) of each mode below 70 Hz."""
-    ss = rig.linearize(m)
-    lam, V = np.linalg.eig(ss.A)
-    s = np.log(lam.astype(complex)) / ss.timestep
-    b = m.jnt_dofadr[assembly._id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    out = []
-    for k in range(s.size):
-        fk = abs(s[k]) / (2 * math.pi)
-        if s[k].imag > 0 and fk < 70.0:
-            out.append((fk, -s[k].real / abs(s[k]), abs(V[b, k]) / np.linalg.norm(V[: m.nv, k])))
-    return sorted(out)
-
-
-def first_vertical(mode_list):
-    low = [q for q in mode_list if q[0] < 25.0]
-    return max(low, key=lambda q: q[2]) if low else (float("nan"), float("nan"), 0.0)
-
-
 def hub_response(cal: Calibration, config: str, **options) -> np.ndarray:
     cal.changed()
     m = rig.build(config, friction=False, **options)
@@ -206,7 +187,7 @@ def evaluate(cal: Calibration) -> dict:
         "assembled_peaks": asm,
         "level_15_hz_db": float(20 * np.log10(abs(H[np.argmin(abs(f - 15.0))]))),
         "suspension_peaks": [(p.frequency_hz, p.magnitude_db) for p in find_peaks(f, S)],
-        "modes": modes(m),
+        "modes": linear_modes(m),
     }
 
 
@@ -222,7 +203,7 @@ def vertical_cost(r: dict) -> float:
     else:
         e = (top[0] / DOMINANT_PEAK_HZ - 1) ** 2 + 0.01 * max(0.0, DOMINANCE_DB - (top[1] - r["level_15_hz_db"])) ** 2
     e += _match(r["suspension_peaks"], SUSPENSION_PEAKS_HZ, 30.0, 60.0)
-    f1, z1, _ = first_vertical(r["modes"])
+    f1, z1, _ = first_vertical_mode(r["modes"])
     return e + 0.5 * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
 
 
@@ -268,9 +249,9 @@ def peaks_report(cal: Calibration, out: Path) -> dict:
         ("suspension alone on the stinger", "suspension_only", dict(support="stinger", stinger="short")),
     ):
         m, H = hub_response(cal, config, **kw)
-        f1, z1, _ = first_vertical(modes(m))
+        f1, z1, _ = first_vertical_mode(linear_modes(m))
         res[label] = {"hub_peaks_hz": peak_frequencies(f, H), "first_vertical_mode_hz": f1, "first_vertical_damping_ratio": z1,
-                      "modes_hz": [round(q[0], 2) for q in modes(m)]}
+                      "modes_hz": [round(q[0], 2) for q in linear_modes(m)]}
         curves.append(Curve(f, H, label, "--" if config == "suspension_only" else "-"))
     bode_figure(out / "calibrated_hub_accelerance.png", curves, title="Linearised hub accelerance per load-cell force after calibration",
                 ylabel="accelerance (1/kg)")

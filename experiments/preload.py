@@ -13,21 +13,19 @@ z accelerance over 5-60 Hz, in percent.
 
 from __future__ import annotations
 
-import argparse
 import json
-import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import fbs
 import rig
 from rig.assembly import WHEEL_ASSEMBLY_MASS_KG, GRAVITY, assembled_statics
-from rig.report import Curve, bode_figure, default_out_dir, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
-from tire_known import accelerance, vertical, zz
+from rig.linear import measured_hub_z as vertical
+from tire_known import accelerance, zz
 
 
 def errors(f, mismatch: float) -> dict:
@@ -47,15 +45,9 @@ def errors(f, mismatch: float) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("preload"))
+    parser = study_parser(__doc__, "preload")
     parser.add_argument("--mismatch", type=float, default=1.5, help="mismatched preload / matched preload")
-    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
-    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
-    args = parser.parse_args(argv)
-    if not args.df > 0 or not args.mismatch > 0:
-        parser.error("--df and --mismatch must be > 0")
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_study(parser, argv, positive=["mismatch"])
     t0 = time.perf_counter()
     f = np.arange(2.0, 70.0 + 1e-9, args.df)
     r = errors(f, args.mismatch)
@@ -70,12 +62,9 @@ def main(argv=None) -> int:
                 title="Recoupled car, suspension decoupled with a tire at two preloads", ylabel="accelerance (1/kg)")
     write_summary(args.out, summary)
     if args.rerun:
-        from rig.viewer import close_recording, log_frf, open_recording
+        from rig.viewer import save_frfs
 
-        rec = open_recording(args.rerun)
-        for name, frf in frfs.items():
-            log_frf(rec, name, frf.to("accelerance"))
-        close_recording(rec)
+        save_frfs(args.rerun, frfs)
     write_report(args.out, "Preload: decoupling with a tire tested at the wrong load (seed §5.2)", [
         ("max error, tire at matched preload (%)", "exact in the linear model", round(summary["error_matched_pct"], 4), ""),
         (f"max error, tire at {args.mismatch:g} x preload (%)", "decoupling fails (6.2 % stiffness shift)", round(summary["error_mismatched_pct"], 2), ""),

@@ -15,9 +15,7 @@ results/rig_validation/).
 
 from __future__ import annotations
 
-import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -26,8 +24,10 @@ import numpy as np
 
 import rig
 from fbs.peaks import peak_frequencies
+from rig.checks import first_vertical_mode as first_vertical
+from rig.checks import linear_modes
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 ARM_POINTS = ("lca_chassis_front", "lca_chassis_back", "lca_hub_front", "lca_hub_back", "uca_chassis", "uca_hub")
@@ -67,21 +67,9 @@ def run_all(frequency_hz: np.ndarray) -> dict:
 
 
 def first_vertical_mode(m) -> tuple[float, float]:
-    """(natural frequency Hz, damping ratio) of the mode with the largest bearing share below 25 Hz."""
-    import mujoco
-
-    ss = rig.linearize(m)
-    lam, V = np.linalg.eig(ss.A)
-    s = np.log(lam.astype(complex)) / ss.timestep
-    b = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    best = (0.0, float("nan"), float("nan"))
-    for k in range(s.size):
-        fk = abs(s[k]) / (2 * math.pi)
-        if s[k].imag > 0 and fk < 25.0:
-            share = abs(V[b, k]) / np.linalg.norm(V[: m.nv, k])
-            if share > best[0]:
-                best = (share, fk, -s[k].real / abs(s[k]))
-    return best[1], best[2]
+    """(natural frequency Hz, damping ratio) of the first vertical mode (`rig.checks`)."""
+    f1, z1, _ = first_vertical(linear_modes(m))
+    return f1, z1
 
 
 def in_band(peaks, lo, hi):
@@ -118,14 +106,7 @@ def phase_split_deg(frf, a: str, b: str, axis: str, lo: float, hi: float, f) -> 
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("rig_validation"))
-    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
-    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz); the seed stepped 0.1 Hz")
-    args = parser.parse_args(argv)
-    if not args.df > 0:
-        parser.error(f"--df must be > 0, got {args.df}")
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_study(study_parser(__doc__, "rig_validation"), argv)
     t0 = time.perf_counter()
     f = np.arange(0.5, 60.0 + 1e-9, args.df)
     print(f"rig validation: {len(RUNS)} linearised runs, 0.5-60 Hz, df {args.df} Hz", flush=True)
@@ -185,12 +166,9 @@ def main(argv=None) -> int:
                                  Curve(f, acc("assembled_short_stinger"), "assembled", "--")], "Suspension alone (cf. Figs 96-98)")
     phase_figure(args.out / "arm_phase.png", short, f)
     if args.rerun:
-        from rig.viewer import close_recording, log_frf, open_recording
+        from rig.viewer import save_frfs
 
-        rec = open_recording(args.rerun)
-        for name, (frf, _, _) in frfs.items():
-            log_frf(rec, name, frf)
-        close_recording(rec)
+        save_frfs(args.rerun, {name: frf for name, (frf, _, _) in frfs.items()})
     rows = [
         ("bare rig flatness 1-60 Hz (dB)", SEED["bare_rig_flatness_db"], round(summary["bare_rig_flatness_db"], 3), ""),
         ("first vertical mode, 1 bearing (Hz)", 9.0, round(f1, 2), rel_dev(f1, 9.0)),

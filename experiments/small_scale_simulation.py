@@ -19,12 +19,10 @@ compression-only piecewise-linear deadband tendons fitted to Eq 141 (as the rig'
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 import time
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -32,11 +30,11 @@ import numpy as np
 import fbs
 import fbs.analytic
 from fbs.analytic import SMALL_SCALE
-from fbs.peaks import peak_frequencies
+from fbs.peaks import highest_peak, peak_frequencies
 from rig.assembly import fit_ramps
 from rig.excitation import Multisine
 from rig.frf import coherence, h1, periodic_spectra
-from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 EQ141_N_MM = (-0.0697, 1.2336, 3.7936, 0.0)
@@ -152,21 +150,14 @@ def simulate(m: mujoco.MjModel, d0: mujoco.MjData, excitation: Multisine):
 def top_peak_hz(f, h) -> float:
     """The highest receptance peak (the decoupled nonlinear tire ripples: every line carries a
     little harmonic distortion, so only the top peak is a meaningful number)."""
-    from fbs.peaks import find_peaks
-
-    return max(find_peaks(f, h), key=lambda p: p.magnitude_db).frequency_hz
+    return highest_peak(f, h).frequency_hz
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("small_scale_simulation"))
+    parser = study_parser(__doc__, "small_scale_simulation", df_hz=None)
     parser.add_argument("--level", type=float, default=DEFAULT_LEVEL_N, help="multisine RMS force (N)")
     parser.add_argument("--seed", type=int, default=0, help="multisine phase seed")
-    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
-    args = parser.parse_args(argv)
-    if not args.level > 0:
-        parser.error(f"--level must be > 0, got {args.level}")
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_study(parser, argv, positive=["level"])
     t0 = time.perf_counter()
     f = np.arange(1.0, 40.0 + 1e-9, 0.01)
     q = SMALL_SCALE
@@ -219,13 +210,10 @@ def main(argv=None) -> int:
                                              Curve(lines, acc(R_stiff), "recoupled with the stiff spring", "-.")],
                 title="Nonlinear foam tire (cf. seed Figs 69-72)", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import close_recording, log_frf, open_recording
+        from rig.viewer import save_frfs
 
-        rec = open_recording(args.rerun)
-        for name, frf in (("linear_mujoco", Y_lin), ("linear_analytic", Y_ana), ("nonlinear_stock", Y_nl), ("nonlinear_stiff", Y_nl_stiff),
-                          ("recoupled_stiff", R_stiff)):
-            log_frf(rec, name, frf.to("accelerance"))
-        close_recording(rec)
+        save_frfs(args.rerun, {"linear_mujoco": Y_lin, "linear_analytic": Y_ana, "nonlinear_stock": Y_nl, "nonlinear_stiff": Y_nl_stiff,
+                               "recoupled_stiff": R_stiff})
     lo, hi = summary["nonlinear_deflection_range_mm"]
     rows = [
         ("linear peaks, unsprung receptance (Hz)", "4.5, 17.25 (Table 4 prints 1119 N/m; 4.34, 17.17 with 1199)", summary["linear_peaks_hz"], ""),

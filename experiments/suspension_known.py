@@ -23,21 +23,21 @@ tire in 10-20 Hz that the tire alone does not have (within 3 %).
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import fbs
 import rig
+import tire_known
+from tire_known import accelerance
 from fbs.peaks import peak_frequencies
 from rig.checks import HUB_INTERFACE
-from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.linear import measured_hub_z as vertical
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 STIFF_SPRING_N_PER_M = 1538.0
@@ -45,12 +45,6 @@ STIFF_SPRING_N_PER_M = 1538.0
 SUPPORT_SPRING = {"stiffness_n_per_m": 3000.0, "damping_n_s_per_m": 0.3, "moving_mass_kg": 0.030 / 3}
 SEED_DECOUPLED_HZ = 49.3
 SEED_TIRE_HZ = 47.3
-
-
-def vertical(model, frequency_hz) -> fbs.FRF:
-    """Hub z per load-cell force as a 1x1 receptance labelled hub:z."""
-    H = measured_frf(model, outputs=["hub:z"], frequency_hz=frequency_hz, quantity="receptance").H
-    return fbs.FRF(frequency_hz, H, ["hub:z"], ["hub:z"], "receptance")
 
 
 def without_support_spring(frf: fbs.FRF) -> fbs.FRF:
@@ -63,18 +57,14 @@ def without_support_spring(frf: fbs.FRF) -> fbs.FRF:
 
 
 def top_peak(f, h, lo=25.0, hi=70.0) -> float:
-    """Highest peak of the accelerance in [lo, hi] Hz."""
-    from fbs.peaks import find_peaks
-
-    acc = -((2 * math.pi * f) ** 2) * h
-    peaks = [p for p in find_peaks(f, acc) if lo <= p.frequency_hz <= hi]
-    return max(peaks, key=lambda p: p.magnitude_db).frequency_hz if peaks else float("nan")
+    """Frequency (Hz) of the highest accelerance peak of a receptance in [lo, hi] Hz, or nan."""
+    p = tire_known.top_peak(f, h, lo, hi)
+    return p.frequency_hz if p else float("nan")
 
 
 def residual_peaks(f, decoupled, tire_alone) -> list[float]:
-    acc = lambda h: -((2 * math.pi * f) ** 2) * h
-    own = peak_frequencies(f, acc(tire_alone))
-    return [round(p, 2) for p in peak_frequencies(f, acc(decoupled)) if 10 <= p <= 20 and all(abs(p / q - 1) > 0.03 for q in own)]
+    own = peak_frequencies(f, accelerance(f, tire_alone))
+    return [round(p, 2) for p in peak_frequencies(f, accelerance(f, decoupled)) if 10 <= p <= 20 and all(abs(p / q - 1) > 0.03 for q in own)]
 
 
 def decoupled_cases(frequency_hz) -> dict:
@@ -129,14 +119,7 @@ def seed_faithful_decoupling(frequency_hz) -> tuple[float, float, list[float]]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("suspension_known"))
-    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
-    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
-    args = parser.parse_args(argv)
-    if not args.df > 0:
-        parser.error(f"--df must be > 0, got {args.df}")
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_study(study_parser(__doc__, "suspension_known"), argv)
     t0 = time.perf_counter()
     f = np.arange(2.0, 70.0 + 1e-9, args.df)
     print("suspension known: building, linearising and decoupling ...", flush=True)
@@ -162,7 +145,7 @@ def main(argv=None) -> int:
     groups = {name: StoredFRF(frf, provenance=provenance({"case": name, "method": "linearised"})) for name, frf in c.items()}
     write_frfs(args.out / "frfs.h5", groups)
     write_summary(args.out, summary)
-    acc = lambda h: -((2 * math.pi * f) ** 2) * h
+    acc = lambda h: accelerance(f, h)
     bode_figure(args.out / "decoupled_tire_vertical.png",
                 [Curve(f, acc(t_alone), "tire alone"), Curve(f, acc(z("decoupled_stinger_stock")), "decoupled, stinger, stock spring", "--"),
                  Curve(f, acc(z("decoupled_stinger_stiff")), "decoupled, stinger, stiff spring", ":"),
@@ -174,12 +157,9 @@ def main(argv=None) -> int:
                  Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support, z only", ":")],
                 title="Decoupled tire with the full hub interface", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import close_recording, log_frf, open_recording
+        from rig.viewer import save_frfs
 
-        rec = open_recording(args.rerun)
-        for name, frf in c.items():
-            log_frf(rec, name, frf.to("accelerance"))
-        close_recording(rec)
+        save_frfs(args.rerun, c)
     tp = summary["tire_alone_peak_hz"]
     rows = [
         ("tire alone peak (Hz)", SEED_TIRE_HZ, round(tp, 2), rel_dev(tp, SEED_TIRE_HZ)),

@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from fbs.peaks import find_peaks
+from tire_known import accelerance, top_peak
 from rig.report import default_out_dir, write_report, write_summary
 from rig.sweep import SweepSpec, read_job, run_sweep
 
@@ -30,14 +29,9 @@ PARAMETERS = {"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4]
               "tread_scale": [0.5, 2.0]}
 
 
-def top_peak(f, h):
-    acc = -((2 * math.pi * f) ** 2) * h
-    peaks = [p for p in find_peaks(f, acc) if 25.0 <= p.frequency_hz <= 70.0]
-    return max(peaks, key=lambda p: p.magnitude_db) if peaks else None
-
-
 def band_max_db(f, h, lo, hi):
-    acc = np.abs(-((2 * math.pi * f) ** 2) * h)
+    """Largest accelerance (dB) of a receptance in [lo, hi] Hz."""
+    acc = np.abs(accelerance(f, h))
     return float(20 * np.log10(acc[(f >= lo) & (f <= hi)].max()))
 
 

@@ -19,21 +19,19 @@ accelerance; a recoupled peak is matched to the nearest simulated one within 15 
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import fbs
 import rig
-from fbs.peaks import find_peaks
+from fbs.peaks import find_peaks, highest_peak
 from rig.checks import HUB_INTERFACE
-from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
+from rig.linear import measured_hub_z as vertical
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 #: Seed Figs 111-114: recoupled vs measured assembled car on the soft tire.
@@ -42,17 +40,18 @@ SEED = {"peaks_recoupled_hz": (13.5, 14.4, 16.7, 47.7), "peaks_measured_hz": (13
 MATCH_TOLERANCE = 0.15
 
 
-def vertical(model, f) -> fbs.FRF:
-    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity="receptance").H
-    return fbs.FRF(f, H, ["hub:z"], ["hub:z"], "receptance")
-
-
 def accelerance(f, h):
+    """Accelerance of a receptance array on the axis ``f`` (Hz)."""
     return -((2 * math.pi * f) ** 2) * h
 
 
 def peaks(f, h, lo=5.0, hi=60.0):
-    return [p for p in find_peaks(f, accelerance(f, h)) if lo <= p.frequency_hz <= hi]
+    return find_peaks(f, accelerance(f, h), f_min=lo, f_max=hi)
+
+
+def top_peak(f, h, lo=25.0, hi=70.0):
+    """The highest accelerance peak of a receptance in [lo, hi] Hz (`fbs.peaks.highest_peak`)."""
+    return highest_peak(f, accelerance(f, h), f_min=lo, f_max=hi)
 
 
 def matched_offsets_pct(predicted, simulated) -> list[tuple[float, float, float]]:
@@ -95,20 +94,13 @@ def zz(frf):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("tire_known"))
-    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
-    parser.add_argument("--df", type=float, default=0.05, help="frequency step (Hz)")
-    args = parser.parse_args(argv)
-    if not args.df > 0:
-        parser.error(f"--df must be > 0, got {args.df}")
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_study(study_parser(__doc__, "tire_known"), argv)
     t0 = time.perf_counter()
     f = np.arange(2.0, 70.0 + 1e-9, args.df)
     print("tire known: tire alone (stock, soft), assembled (stock, soft), decouple, recouple ...", flush=True)
     res = study(f)
     v, full = res["vertical"], res["full"]
-    top = lambda h: max(peaks(f, h, 25.0, 70.0), key=lambda p: p.magnitude_db)
+    top = lambda h: top_peak(f, h)
     sim_soft, rec_soft = peaks(f, zz(v["assembled_soft"])), peaks(f, zz(v["recoupled_soft"]))
     sim_full, rec_full = peaks(f, zz(full["assembled_soft"])), peaks(f, zz(full["recoupled_soft"]))
     m_v, m_f = matched_offsets_pct(rec_soft, sim_soft), matched_offsets_pct(rec_full, sim_full)
@@ -145,13 +137,9 @@ def main(argv=None) -> int:
                      Curve(f, accelerance(f, zz(res[case]["assembled_stock"])), "simulated, stock tire", ":")],
                     title=f"Soft tire recoupled, {title} (cf. Figs 112-114)", ylabel="accelerance (1/kg)")
     if args.rerun:
-        from rig.viewer import close_recording, log_frf, open_recording
+        from rig.viewer import save_frfs
 
-        rec = open_recording(args.rerun)
-        for case, frfs in res.items():
-            for name, frf in frfs.items():
-                log_frf(rec, f"{case}/{name}", frf.select(["hub:z"], ["hub:z"]).to("accelerance"))
-        close_recording(rec)
+        save_frfs(args.rerun, {f"{case}/{name}": frf.select(["hub:z"], ["hub:z"]) for case, frfs in res.items() for name, frf in frfs.items()})
     rows = [
         ("stock tire alone (Hz)", 47.3, round(summary["tire_alone_peak_hz"], 2), rel_dev(summary["tire_alone_peak_hz"], 47.3)),
         ("soft tire alone (Hz)", 39.8, round(summary["soft_tire_alone_peak_hz"], 2), rel_dev(summary["soft_tire_alone_peak_hz"], 39.8)),

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from ._assembly import Pair, Plan, dual_assembly
 from .errors import FBSError, LabelError
 from .frf import FRF, check_labels

@@ -15,7 +15,7 @@ from scipy.signal import find_peaks as _scipy_find_peaks
 
 from .errors import FBSError, ShapeError
 
-__all__ = ["Peak", "find_peaks", "peak_frequencies"]
+__all__ = ["Peak", "find_peaks", "peak_frequencies", "highest_peak"]
 
 DEFAULT_PROMINENCE_DB = 1.0
 
@@ -62,6 +62,11 @@ def find_peaks(
         if (f_min is None or f_k >= f_min) and (f_max is None or f_k <= f_max):
             peaks.append(Peak(float(f_k), float(db_k), float(prom)))
     return peaks
+
+
+def highest_peak(frequency_hz, response, **options) -> Peak | None:
+    """The highest of `find_peaks` (same options, e.g. ``f_min``/``f_max``), or None."""
+    return max(find_peaks(frequency_hz, response, **options), key=lambda p: p.magnitude_db, default=None)
 
 
 def peak_frequencies(frequency_hz, response, **options) -> list[float]:

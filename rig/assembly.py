@@ -216,10 +216,6 @@ def _add_spatial(spec, name, sites, *, stiffness, damping=0.0, springlength=None
 #: pose: 0.824, measured from the linearised assembled car (d len:coilover / d(hub z - sprung z)).
 MOTION_RATIO = 0.824
 
-#: Unsprung mass of Table 4.
-UNSPRUNG_MASS_KG = 0.848
-
-
 # ----------------------------------------------------------------------------- assembly
 def _attach(parent_body: mujoco.MjsBody, child: mujoco.MjSpec, body: str, prefix: str, pos=(0, 0, 0), quat=(1, 0, 0, 0)):
     frame = parent_body.add_frame()
@@ -459,7 +455,7 @@ def _add_spring_support(spec: mujoco.MjSpec) -> None:
     """Compression spring on the road under the hub; its top holds the hub centre through a
     stiff ball joint made of three orthogonal springs (as the upper ball joint)."""
     support = _spec("fixtures/spring_support.xml")
-    coil = _attach(spec.body("road"), support, "coil", "support/", pos=(0, 0, 0))
+    _attach(spec.body("road"), support, "coil", "support/", pos=(0, 0, 0))
     top = _site_pos(support, "top")
     upright = spec.body("corner/upright")
     for k, axis in enumerate("xyz"):

@@ -2,14 +2,37 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 import fbs
 
 from .assembly import build
-from .linear import linear_frf
+from .linear import linear_frf, linearize
+
+def linear_modes(m: mujoco.MjModel, f_max_hz: float = 70.0) -> list[tuple[float, float, float]]:
+    """(natural frequency Hz, damping ratio, bearing share) of each mode of the friction-free
+    twin below ``f_max_hz``, ascending; the share is the bearing's part of the mode shape."""
+    ss = linearize(m)
+    lam, V = np.linalg.eig(ss.A)
+    s = np.log(lam.astype(complex)) / ss.timestep
+    b = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    out = []
+    for k in range(s.size):
+        fk = abs(s[k]) / (2 * math.pi)
+        if s[k].imag > 0 and fk < f_max_hz:
+            out.append((fk, -s[k].real / abs(s[k]), abs(V[b, k]) / np.linalg.norm(V[: m.nv, k])))
+    return sorted(out)
+
+
+def first_vertical_mode(modes) -> tuple[float, float, float]:
+    """The first vertical mode among `linear_modes`: the largest bearing share below 25 Hz."""
+    low = [q for q in modes if q[0] < 25.0]
+    return max(low, key=lambda q: q[2]) if low else (float("nan"), float("nan"), 0.0)
+
 
 #: What the wheel bearing transmits between tire and upright: all but the spin moment.
 HUB_INTERFACE = ("hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz")

@@ -30,7 +30,7 @@ import fbs
 
 from .assembly import settled_data
 
-__all__ = ["StateSpace", "linearize", "linear_frf", "measured_frf", "transfer", "LabelError"]
+__all__ = ["StateSpace", "linearize", "linear_frf", "measured_frf", "measured_hub_z", "transfer", "LabelError"]
 
 TRANSLATIONS = ("x", "y", "z")
 ROTATIONS = ("rx", "ry", "rz")
@@ -226,6 +226,14 @@ def load_cell_force_rows(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]
         rows = np.array([model.sensor_adr[length], model.sensor_adr[rate]])
         return rows, sign * np.array([model.tendon_stiffness[t], model.tendon_damping[t]])
     raise LabelError("this configuration has no load cell (no stinger or wire)")
+
+
+def measured_hub_z(model: mujoco.MjModel, frequency_hz, quantity: str = "receptance") -> fbs.FRF:
+    """`measured_frf` of hub z, relabelled as the 1x1 hub:z / hub:z FRF that substructuring on
+    the seed's vertical-only interface couples and decouples."""
+    f = np.asarray(frequency_hz, float)
+    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity=quantity).H
+    return fbs.FRF(f, H, ["hub:z"], ["hub:z"], quantity)
 
 
 def measured_frf(

@@ -6,6 +6,7 @@ degrees underneath. Estimators never plot; experiments call these helpers.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Curve", "bode_figure", "write_summary", "write_report", "default_out_dir"]
+__all__ = ["Curve", "bode_figure", "write_summary", "write_report", "default_out_dir", "study_parser", "parse_study"]
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,28 @@ class Curve:
 def default_out_dir(name: str) -> Path:
     """``results/<name>`` under the repository root (the parent of ``rig/``)."""
     return Path(__file__).resolve().parent.parent / "results" / name
+
+
+def study_parser(doc: str, name: str, *, df_hz: float | None = 0.05) -> argparse.ArgumentParser:
+    """The options every study takes: ``--out DIR`` (default results/NAME/), ``--rerun
+    FILE.rrd`` and, with a frequency axis, ``--df`` (default ``df_hz``)."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir(name))
+    parser.add_argument("--rerun", type=Path, help="save the FRFs as a rerun recording")
+    if df_hz is not None:
+        parser.add_argument("--df", type=float, default=df_hz, help="frequency step (Hz)")
+    return parser
+
+
+def parse_study(parser: argparse.ArgumentParser, argv=None, *, positive: Sequence[str] = ()) -> argparse.Namespace:
+    """Parse, refuse a non-positive ``--df`` (and the other ``positive`` options) by name, and
+    create ``--out``."""
+    args = parser.parse_args(argv)
+    for name in (["df"] if hasattr(args, "df") else []) + list(positive):
+        if not getattr(args, name) > 0:
+            parser.error(f"--{name} must be > 0, got {getattr(args, name)}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    return args
 
 
 def _atomic_write_text(path: Path, text: str) -> None:

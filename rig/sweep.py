@@ -9,7 +9,7 @@ Dask's (`distributed.Client.get_executor`), so the same jobs give the same numbe
 
 Results stream into ``DIR/jobs/job_NNNNN.h5`` (one atomically written FRF file per job,
 `rig.store` format) and ``DIR/index.json`` (every job's parameters and status, rewritten
-atomically after each one). A failing job is retried once, then recorded as failed; the others
+atomically whenever jobs finish). A failing job is retried once, then recorded as failed; the others
 go on. ``resume=True`` skips every job whose file reads back.
 """
 
@@ -21,7 +21,7 @@ import os
 import sys
 import time
 import tomllib
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +31,7 @@ import numpy as np
 import fbs
 
 from .assembly import TIRE_SCALE_OPTIONS, build
-from .linear import measured_frf
+from .linear import measured_hub_z as _vertical
 from .store import StoredFRF, StoreError, provenance, read_frfs, write_frfs
 
 __all__ = ["SweepSpec", "SweepError", "Job", "run_sweep", "suspension_for", "run_job", "EXECUTORS"]
@@ -144,11 +144,6 @@ class Job:
     suspension_h: np.ndarray  # hub z receptance of the decoupled suspension, (n_freq,)
     tire: str = "stock"
     validate: bool = False
-
-
-def _vertical(model, f) -> fbs.FRF:
-    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity="receptance").H
-    return fbs.FRF(f, H, ["hub:z"], ["hub:z"], "receptance")
 
 
 def suspension_for(frequency_hz, tire: str = "stock") -> fbs.FRF:
@@ -294,7 +289,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
         attempts = {j.index: 0 for j in todo}
         pending = {submit(j): j for j in todo}
         while pending:
-            for fut in as_completed(list(pending)):
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
                 j = pending.pop(fut)
                 attempts[j.index] += 1
                 try:
@@ -308,10 +304,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
                     else:
                         status[j.index] = {"status": "failed", "attempts": attempts[j.index], "error": repr(exc)[:300]}
                         done += 1
-                _write_index(out_dir, spec, jobs, status)
-                if progress:
-                    _progress(done, len(jobs), t0)
-                break  # re-enter as_completed with the resubmitted futures included
+            _write_index(out_dir, spec, jobs, status)
+            if progress:
+                _progress(done, len(jobs), t0)
     finally:
         close()
     return json.loads((out_dir / "index.json").read_text())

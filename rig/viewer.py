@@ -23,7 +23,7 @@ import rerun as rr
 
 import fbs
 
-__all__ = ["open_recording", "close_recording", "log_model", "log_series", "log_frf", "entity_paths"]
+__all__ = ["open_recording", "close_recording", "save_frfs", "log_model", "log_series", "log_frf", "entity_paths"]
 
 APP_ID = "virtual-shaker-rig"
 
@@ -42,6 +42,14 @@ def close_recording(rec: rr.RecordingStream) -> None:
     """Flush and disconnect, so a saved ``.rrd`` is complete (footer written) on return."""
     rec.flush()
     rec.disconnect()
+
+
+def save_frfs(path: str | Path, frfs, quantity: str = "accelerance") -> None:
+    """A complete ``.rrd`` holding every named FRF (as ``quantity``), to compare side by side."""
+    rec = open_recording(path)
+    for name, frf in frfs.items():
+        log_frf(rec, name, frf.to(quantity))
+    close_recording(rec)
 
 
 def _name(label: str) -> str:

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 import fbs
-from fbs.analytic import mck_receptance
 from fbs.conditioning import dcd_filter, dissipative_part, symmetrize
 from fbs.linalg import truncated_pinv
 from systems import random_pair, rel_error
