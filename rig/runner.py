@@ -196,7 +196,8 @@ def stepped_sine(
     Deterministic: the same model and excitation give the same FRF bit for bit.
     A ``record`` dict receives each line's last measured cycle as the analyser saw it (with
     the noise, if any): ``last_cycles`` maps the line (Hz) to ``(force_n (n,), response (n,
-    n_out))``, plus ``outputs`` and ``timestep_s``. Lines finished before a resume have none.
+    n_out))``, plus ``outputs`` and ``timestep_s``. The checkpoint keeps these cycles too, so
+    lines finished before a resume still have theirs.
     """
     d0 = settled_data(model)
     weights = _input_weights(model, d0, input)
@@ -212,13 +213,15 @@ def stepped_sine(
     datas = [mujoco.MjData(model) for _ in range(nthread)]
     H = np.zeros((lines.size, len(outputs), 1), dtype=complex)
     done = np.zeros(lines.size, dtype=bool)
+    cycles: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # line index -> its last (force, response) cycle
+    keep_cycles = record is not None or checkpoint is not None
     fingerprint = _fingerprint(model, excitation, input, outputs, noise, warm_start)
     if checkpoint is not None:
         from .store import read_checkpoint
 
         previous = read_checkpoint(checkpoint, label, fingerprint)
         if previous is not None:
-            H[:], done[:] = previous
+            H[:], done[:], cycles = previous
     order = np.array([k for k in order if not done[k]], dtype=int)
     for start in range(0, order.size, batch):
         group = order[start : start + batch]
@@ -242,10 +245,10 @@ def stepped_sine(
                 rng = np.random.default_rng([noise.seed, int(k)])
                 y = y + noise.response_rms * rng.standard_normal(y.shape)
                 force = force + noise.force_rms_n * rng.standard_normal(force.shape)
-            if record is not None:
+            if keep_cycles:
                 n_cycle = min(y.shape[0], int(round(1.0 / (lines[k] * dt))))
                 yy, ff = readout.mapped(y[-n_cycle:], force[-n_cycle:])
-                record.setdefault("last_cycles", {})[float(lines[k])] = (ff.copy(), yy.copy())
+                cycles[int(k)] = (ff.copy(), yy.copy())
             Y = demodulate(y, dt, lines[k])
             f_amp = demodulate(force, dt, lines[k]) if lc_w is None else Y[readout.n_response_rows :] @ lc_w
             start_col = 0
@@ -256,9 +259,10 @@ def stepped_sine(
         if checkpoint is not None:
             from .store import write_checkpoint
 
-            write_checkpoint(checkpoint, label, lines, H, done, outputs, [readout.input_label], fingerprint)
+            write_checkpoint(checkpoint, label, lines, H, done, outputs, [readout.input_label], fingerprint, cycles)
         _progress(int(done.sum()), lines.size, label, progress)
     if record is not None:
+        record.setdefault("last_cycles", {}).update({float(lines[k]): cycles[k] for k in sorted(cycles)})
         record.update(outputs=list(outputs), timestep_s=dt)
     return fbs.FRF(lines, H, outputs, [readout.input_label], "receptance").to(quantity)
 

@@ -158,11 +158,13 @@ def read_frfs(path: str | os.PathLike) -> dict[str, StoredFRF]:
 
 
 def write_checkpoint(path: str | os.PathLike, name: str, frequency_hz: np.ndarray, H: np.ndarray, done: np.ndarray,
-                     outputs, inputs, fingerprint: str) -> None:
+                     outputs, inputs, fingerprint: str, cycles: dict | None = None) -> None:
     """Atomically write the finished lines of a stepped sine under ``/<name>/checkpoint``.
 
     Unfinished lines hold zeros; ``done`` marks the finished ones. ``fingerprint`` identifies
     the test (configuration, excitation, outputs), so a resume cannot mix two tests.
+    ``cycles`` maps a line index to its last measured ``(force, response)`` cycle, kept under
+    ``cycles/<index>/`` so that a resumed test still has every line's raw data.
     """
     with _atomic_h5(Path(path)) as h5:
         g = h5.create_group(f"{name}/checkpoint")
@@ -172,10 +174,15 @@ def write_checkpoint(path: str | os.PathLike, name: str, frequency_hz: np.ndarra
         g.attrs["outputs"] = json.dumps(list(outputs))
         g.attrs["inputs"] = json.dumps(list(inputs))
         g.attrs["fingerprint"] = fingerprint
+        for k, (force, response) in sorted((cycles or {}).items()):
+            c = g.create_group(f"cycles/{int(k)}")
+            c.create_dataset("force_n", data=force)
+            c.create_dataset("response", data=response)
 
 
 def read_checkpoint(path: str | os.PathLike, name: str, fingerprint: str):
-    """``(H, done)`` of an unfinished test in ``path``, or None if there is none to resume.
+    """``(H, done, cycles)`` of an unfinished test in ``path``, or None if there is none to resume
+    (``cycles`` as `write_checkpoint` takes it).
 
     A checkpoint of a different test (fingerprint) raises `StoreError` rather than being mixed in.
     """
@@ -192,4 +199,5 @@ def read_checkpoint(path: str | os.PathLike, name: str, fingerprint: str):
         g = h5[f"{name}/checkpoint"]
         if g.attrs["fingerprint"] != fingerprint:
             raise StoreError(f"{path}: its checkpoint is of another test; remove it or choose another --out")
-        return g["H"][()], g["done"][()].astype(bool)
+        cycles = {int(k): (c["force_n"][()], c["response"][()]) for k, c in g.get("cycles", {}).items()}
+        return g["H"][()], g["done"][()].astype(bool), cycles

@@ -147,9 +147,17 @@ def test_interrupted_stepped_sine_resumes_without_redoing_lines(tmp_path, monkey
     assert calls == [3, 3]
     calls.clear()
     monkeypatch.setattr(mujoco.rollout, "rollout", lambda *a, **k: (calls.append(a[2].shape[0]), real(*a, **k))[1])
-    resumed = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, checkpoint=path)
+    record = {}
+    resumed = stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, checkpoint=path, record=record)
     assert sum(calls) == exc.frequency_hz.size - 3  # the first batch is not redone
     np.testing.assert_array_equal(resumed.H, reference.H)
+    # lines finished before the interrupt keep their last cycle too, identical to an uninterrupted run
+    fresh = {}
+    stepped_sine(m, exc, input="hub:z", outputs=OUTPUTS, batch=3, record=fresh)
+    assert set(record["last_cycles"]) == set(fresh["last_cycles"]) == {float(f) for f in exc.frequency_hz}
+    for f, (force, y) in fresh["last_cycles"].items():
+        np.testing.assert_array_equal(record["last_cycles"][f][0], force)
+        np.testing.assert_array_equal(record["last_cycles"][f][1], y)
 
 
 def test_stepped_sine_keeps_each_lines_last_cycle():
