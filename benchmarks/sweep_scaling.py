@@ -1,7 +1,7 @@
-"""Sweep throughput: jobs per second with 1 and 2 local workers, and through Dask on a local
-cluster with 2 workers, on the same 16 tire variants (hub z, 5-70 Hz at 0.1 Hz, no
+"""Sweep throughput: jobs per second with 1 and 2 local workers, and through Dask (a local
+cluster) and Ray (a local instance) with 2 workers each, on the same 16 tire variants (hub z, 5-70 Hz at 0.1 Hz, no
 validation). Prints one JSON line per executor; wall_s is end to end, including decoupling
-the suspension once and starting the Dask cluster.
+the suspension once and starting the Dask cluster or Ray.
 
     python benchmarks/sweep_scaling.py
 """
@@ -22,7 +22,7 @@ SPEC = SweepSpec(parameters={"tire_static_scale": [0.8, 1.25], "tire_dynamic_sca
 
 
 def main() -> int:
-    for executor, workers in (("local", 1), ("local", 2), ("dask", 2)):
+    for executor, workers in (("local", 1), ("local", 2), ("dask", 2), ("ray", 2)):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             run_sweep(SPEC, tmp, executor=executor, workers=workers, progress=False)

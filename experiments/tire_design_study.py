@@ -2,12 +2,14 @@
 assembled car by FBS recoupling with the suspension decoupled once from the stock car, and
 validate a random share against full simulations of the car with that tire.
 
-Variants: Latin hypercube (log-uniform) over the static-curve, foam-stiffening, foam-damping
-and tread factors (`rig.assembly.TIRE_SCALE_OPTIONS`). Errors are on the top peak (25-70 Hz)
+Variants: Latin hypercube (log-uniform) over the static-curve, foam-stiffening, foam-damping,
+tread and wheel-mass factors (`rig.assembly.TIRE_SCALE_OPTIONS`). Errors are on the top peak (25-70 Hz)
 of the hub z accelerance: frequency (%) and level (dB), against the variant's distance from
-the stock tire the suspension was decoupled with (the norm of the log factors).
+the stock tire the suspension was decoupled with (the norm of the log factors). The sweep runs
+twice: on the full hub interface (the headline keys) and on the seed's hub-z-only interface
+(keys ending ``_hub_z``), which cannot carry a wheel-mass change into the car.
 
-    python experiments/tire_design_study.py [--out DIR] [--samples N] [--executor local|dask]
+    python experiments/tire_design_study.py [--out DIR] [--samples N] [--executor local|dask|ray]
         [--address HOST:PORT] [--workers N] [--resume]
 """
 
@@ -23,10 +25,10 @@ import numpy as np
 
 from tire_known import accelerance, top_peak
 from rig.report import default_out_dir, write_report, write_summary
-from rig.sweep import SweepSpec, read_job, run_sweep
+from rig.sweep import INTERFACES, SweepSpec, read_job, run_sweep
 
 PARAMETERS = {"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4], "tire_damping_scale": [0.5, 2.0],
-              "tread_scale": [0.5, 2.0]}
+              "tread_scale": [0.5, 2.0], "wheel_mass_scale": [0.8, 1.25]}
 
 
 def band_max_db(f, h, lo, hi):
@@ -35,27 +37,13 @@ def band_max_db(f, h, lo, hi):
     return float(20 * np.log10(acc[(f >= lo) & (f <= hi)].max()))
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=default_out_dir("tire_design_study"))
-    parser.add_argument("--samples", type=int, default=120)
-    parser.add_argument("--executor", choices=("local", "dask"), default="local")
-    parser.add_argument("--address")
-    parser.add_argument("--workers", type=int)
-    parser.add_argument("--resume", action="store_true")
-    args = parser.parse_args(argv)
-    if args.samples < 1:
-        parser.error(f"--samples must be >= 1, got {args.samples}")
-    args.out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    spec = SweepSpec(parameters=PARAMETERS, samples=args.samples, seed=0, validate_fraction=0.1, f_min=5.0, f_max=70.0, df=0.1,
-                     name="tire_design_study")
-    index = run_sweep(spec, args.out / "sweep", executor=args.executor, workers=args.workers, address=args.address, resume=args.resume)
+def analyse(index: dict, sweep_dir: Path) -> tuple[list, list, dict]:
+    """Per-variant rows, the validated ones, and the error and speed figures of one sweep."""
     rows, errs = [], []
     for j in index["jobs"]:
         if j.get("status") != "done":
             continue
-        r = read_job(args.out / "sweep", j["index"])
+        r = read_job(sweep_dir, j["index"])
         f = r["frequency_hz"]
         p = top_peak(f, r["predicted"])
         row = {"index": j["index"], **j["parameters"],
@@ -71,7 +59,7 @@ def main(argv=None) -> int:
         rows.append(row)
     val = np.array([e["peak_error_pct"] for e in errs]) if errs else np.array([np.nan])
     sim_s = np.mean([e["simulate_s"] for e in errs]) if errs else float("nan")
-    summary = {
+    stats = {
         "n_variants": len(rows),
         "failed": [j["index"] for j in index["jobs"] if j.get("status") == "failed"],
         "validated": len(errs),
@@ -81,11 +69,38 @@ def main(argv=None) -> int:
         "recouple_vs_simulate_speedup": float(sim_s / np.mean([r["couple_s"] for r in rows])),
         "tire_test_and_recouple_vs_simulate_speedup": float(sim_s / np.mean([r["predict_s"] for r in rows])),
         "error_vs_distance": [(round(e["distance"], 4), round(e["peak_error_pct"], 4)) for e in sorted(errs, key=lambda e: e["distance"])],
-        "executor": args.executor,
-        "wall_s": time.perf_counter() - t0,
     }
+    return rows, errs, stats
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default_out_dir("tire_design_study"))
+    parser.add_argument("--samples", type=int, default=120)
+    parser.add_argument("--executor", choices=("local", "dask", "ray"), default="local")
+    parser.add_argument("--address")
+    parser.add_argument("--workers", type=int)
+    parser.add_argument("--resume", action="store_true")
+    args = parser.parse_args(argv)
+    if args.samples < 1:
+        parser.error(f"--samples must be >= 1, got {args.samples}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    results = {}
+    for interface in INTERFACES:
+        spec = SweepSpec(parameters=PARAMETERS, samples=args.samples, seed=0, validate_fraction=0.1, f_min=5.0, f_max=70.0,
+                         df=0.1, name=f"tire_design_study_{interface}", interface=interface)
+        print(f"interface {interface}:", flush=True)
+        out = args.out / f"sweep_{interface}"
+        index = run_sweep(spec, out, executor=args.executor, workers=args.workers, address=args.address, resume=args.resume)
+        results[interface] = analyse(index, out)
+    rows, errs, stats = results["full"]
+    summary = {**stats}
+    for key, value in results["hub_z"][2].items():
+        summary[f"{key}_hub_z"] = value
+    summary.update(executor=args.executor, wall_s=time.perf_counter() - t0)
     write_summary(args.out, summary)
-    (args.out / "variants.json").write_text(json.dumps(rows, indent=1) + "\n")
+    (args.out / "variants.json").write_text(json.dumps({i: results[i][0] for i in INTERFACES}, indent=1) + "\n")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -98,27 +113,35 @@ def main(argv=None) -> int:
     a1.set_xlabel("tire dynamic stiffness factor")
     a1.set_ylabel("peak unsprung accelerance (dB re 1/kg)")
     a1.legend()
-    a1.set_title("Ride comfort: predicted by recoupling")
-    a2.scatter([e["distance"] for e in errs], [e["peak_error_pct"] for e in errs], s=16)
+    a1.set_title("Ride comfort: predicted by recoupling (full interface)")
+    for interface, label in (("full", "full hub interface"), ("hub_z", "hub z only (as the seed)")):
+        e_i = results[interface][1]
+        a2.scatter([e["distance"] for e in e_i], [e["peak_error_pct"] for e in e_i], s=16, label=label)
     a2.set_xlabel("distance from the stock tire, |log factors|")
     a2.set_ylabel("top-peak error, recoupled vs simulated (%)")
     a2.set_title(f"{len(errs)} validated variants")
+    a2.legend()
     for ax in (a1, a2):
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(args.out / "tire_design.png", dpi=120)
     plt.close(fig)
-    write_report(args.out, "Tire design study: recoupling against full simulation", [
-        ("variants", "", summary["n_variants"], f"{len(summary['failed'])} failed"),
-        ("validated by full simulation", "10 %", summary["validated"], ""),
-        ("max top-peak error, validated (%)", "", round(summary["max_peak_error_pct_validated"], 3), ""),
-        ("median top-peak error, validated (%)", "", round(summary["median_peak_error_pct_validated"], 3), ""),
-        ("max top-peak level error (dB)", "", round(summary["max_level_error_db_validated"], 3), ""),
-        ("speed-up, recoupling alone vs full simulation", "", round(summary["recouple_vs_simulate_speedup"], 1), ""),
-        ("speed-up, tire test + recoupling vs full simulation", "", round(summary["tire_test_and_recouple_vs_simulate_speedup"], 2), ""),
-    ], notes="Regenerate: `python experiments/tire_design_study.py`.")
+    table = [("variants", "", summary["n_variants"], f"{len(summary['failed'])} failed"),
+             ("validated by full simulation", "10 %", summary["validated"], "")]
+    for suffix, label in (("", "full hub interface"), ("_hub_z", "hub z only")):
+        table += [
+            (f"max top-peak error, validated (%), {label}", "", round(summary[f"max_peak_error_pct_validated{suffix}"], 3), ""),
+            (f"median top-peak error, validated (%), {label}", "", round(summary[f"median_peak_error_pct_validated{suffix}"], 3), ""),
+            (f"max top-peak level error (dB), {label}", "", round(summary[f"max_level_error_db_validated{suffix}"], 3), ""),
+            (f"speed-up, recoupling alone vs full simulation, {label}", "", round(summary[f"recouple_vs_simulate_speedup{suffix}"], 1), ""),
+            (f"speed-up, tire test + recoupling vs full simulation, {label}", "",
+             round(summary[f"tire_test_and_recouple_vs_simulate_speedup{suffix}"], 2), ""),
+        ]
+    write_report(args.out, "Tire design study: recoupling against full simulation", table,
+                 notes="Headline keys: the full hub interface; `*_hub_z`: the seed's vertical-only interface. "
+                       "Regenerate: `python experiments/tire_design_study.py`.")
     print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    print(json.dumps({k: v for k, v in summary.items() if k != "error_vs_distance"}, indent=2))
+    print(json.dumps({k: v for k, v in summary.items() if not k.startswith("error_vs_distance")}, indent=2))
     return 0
 
 

@@ -97,6 +97,7 @@ _TIRE_SCALES = {
     "tire_dynamic_scale": Option(1.0, bounds=(0.1, 5.0), help="factor on the foam's Maxwell stiffness (the dynamic stiffening)"),
     "tire_damping_scale": Option(1.0, bounds=(0.1, 10.0), help="factor on the foam's Maxwell damping"),
     "tread_scale": Option(1.0, bounds=(0.1, 10.0), help="factor on the tread's fore-aft and lateral stiffness"),
+    "wheel_mass_scale": Option(1.0, bounds=(0.5, 2.0), help="factor on the wheel-and-tire mass and inertia"),
 }
 TIRE_SCALE_OPTIONS = tuple(_TIRE_SCALES)
 
@@ -339,6 +340,9 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
     d_i, k_i = fit_ramps(coeffs, (lo, hi), int(_custom(tire, "static_segments")[0]))
     axle = {side: _site_pos(tire, f"axle_{side}") for side in TIRE_SIDES}
     patch = {n: _site_pos(tire, n) for n in ("patch", "patch_left", "patch_right")}
+    rim = tire.body("wheel")
+    rim.mass = rim.mass * scales["wheel_mass_scale"]
+    rim.inertia = [x * scales["wheel_mass_scale"] for x in rim.inertia]
     parent = spec.worldbody if free else spec.body("corner/upright")
     wheel = _attach(parent, tire, "wheel", "tire/")
     if free:
@@ -858,6 +862,7 @@ def _preload_targets(config: str, options: dict) -> dict:
     elif config == "tire_only":
         load = options["preload_n"]
         if load is None:  # the tire's static load in the car, less the wheel's own weight
+            # (nominal both: a heavier wheel adds its extra weight in the car and here alike)
             load = assembled_statics(options["tire"]).tire_load_n - WHEEL_ASSEMBLY_MASS_KG * GRAVITY
         if options["excitation"] == "wire":
             t["wire"] = float(load)

@@ -7,7 +7,7 @@
             [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5
     rig export FILE.h5 --uff FILE.uff
-    rig sweep SPEC.toml --out DIR [--executor local|dask] [--address HOST:PORT] [--workers N] [--resume]
+    rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
 
 Bad input exits with status 2 and one line naming the bad value. `run` drives the shaker coil and
 divides by the load-cell force when the configuration has a shaker, else the ideal hub actuator
@@ -325,8 +325,8 @@ def main(argv: list[str] | None = None) -> int:
     sweep = sub.add_parser("sweep", help="tire design sweep: many variants, predicted by FBS recoupling")
     sweep.add_argument("spec", type=Path, help="TOML specification (see rig.sweep.SweepSpec.from_toml)")
     sweep.add_argument("--out", type=Path, required=True)
-    sweep.add_argument("--executor", choices=("local", "dask"), default="local", help="local process pool, or Dask")
-    sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
+    sweep.add_argument("--executor", choices=("local", "dask", "ray"), default="local", help="local process pool, Dask or Ray")
+    sweep.add_argument("--address", help="Dask scheduler or Ray cluster address (default: a local cluster)")
     sweep.add_argument("--workers", type=int, help="workers (default: all cores)")
     sweep.add_argument("--resume", action="store_true", help="skip the jobs already in --out")
 

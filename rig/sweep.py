@@ -5,7 +5,18 @@ variant's wire-preloaded tire-alone test (linearised measured FRF), recoupled on
 interface with the suspension decoupled once from the stock car (as `experiments/tire_known.py`
 does), and, for the points picked for validation, the full simulated assembled car with that
 tire. Jobs run on any `concurrent.futures.Executor`: a local process pool (the default) or
-Dask's (`distributed.Client.get_executor`), so the same jobs give the same numbers on either.
+Dask's (`distributed.Client.get_executor`) or Ray's (tasks whose ``ObjectRef.future()`` are
+`concurrent.futures` futures), so the same jobs give the same numbers on each.
+
+``interface = "hub_z"`` couples on the hub's vertical DOF, as the seed did (wire excitation,
+response per load-cell force); ``"full"`` on the five DOFs the wheel bearing transmits
+(`rig.checks.HUB_INTERFACE`, ideal virtual hub actuators and sensors, the tire under its static
+hub wrench), which also carries the wheel's rotational inertia into the car. Job files keep
+the hub z / hub z receptance either way.
+
+Tire factors (`rig.assembly.TIRE_SCALE_OPTIONS`) change only the tire. Suspension parameters
+(`SUSPENSION_PARAMETERS`: the coil rate) change the car: each distinct suspension is decoupled
+once, from the simulated car on the stock tire with that suspension, and shared by the jobs on it.
 
 Results stream into ``DIR/jobs/job_NNNNN.h5`` (one atomically written FRF file per job,
 `rig.store` format) and ``DIR/index.json`` (every job's parameters and status, rewritten
@@ -30,14 +41,19 @@ import numpy as np
 
 import fbs
 
-from .assembly import TIRE_SCALE_OPTIONS, build
+from .assembly import TIRE_SCALE_OPTIONS, ConfigError, build, resolve_options
+from .checks import HUB_INTERFACE
+from .linear import linear_frf
 from .linear import measured_hub_z as _vertical
 from .store import StoredFRF, StoreError, provenance, read_frfs, write_frfs
 
-__all__ = ["SweepSpec", "SweepError", "Job", "run_sweep", "suspension_for", "run_job", "EXECUTORS"]
+__all__ = ["SweepSpec", "SweepError", "Job", "run_sweep", "suspension_for", "run_job", "EXECUTORS", "INTERFACES", "SUSPENSION_PARAMETERS"]
 
-EXECUTORS = ("local", "dask")
+EXECUTORS = ("local", "dask", "ray")
+#: Sweepable suspension parameters (`rig.assembly` options of the assembled car), in their units.
+SUSPENSION_PARAMETERS = ("spring_rate_n_per_m",)
 SAMPLINGS = ("latin_hypercube", "full_factorial")
+INTERFACES = ("hub_z", "full")
 
 
 class SweepError(ValueError):
@@ -46,8 +62,9 @@ class SweepError(ValueError):
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """What to sweep: tire-variant factors (`rig.assembly.TIRE_SCALE_OPTIONS`), how to sample
-    them, the frequency axis and the share of points validated by full simulation."""
+    """What to sweep: tire-variant factors (`rig.assembly.TIRE_SCALE_OPTIONS`) and suspension
+    parameters (`SUSPENSION_PARAMETERS`), how to sample them, the frequency axis and the share of
+    points validated by full simulation."""
 
     parameters: dict  # name -> (lo, hi) for latin_hypercube, or list of levels for full_factorial
     sampling: str = "latin_hypercube"
@@ -59,20 +76,29 @@ class SweepSpec:
     df: float = 0.1
     tire: str = "stock"
     name: str = "sweep"
+    interface: str = "hub_z"
 
     def __post_init__(self):
+        if self.interface not in INTERFACES:
+            raise SweepError(f"interface {self.interface!r} is not one of {', '.join(INTERFACES)}")
         if self.sampling not in SAMPLINGS:
             raise SweepError(f"sampling {self.sampling!r} is not one of {', '.join(SAMPLINGS)}")
         if not self.parameters:
             raise SweepError("parameters: give at least one")
+        sweepable = TIRE_SCALE_OPTIONS + SUSPENSION_PARAMETERS
         for k, v in self.parameters.items():
-            if k not in TIRE_SCALE_OPTIONS:
-                raise SweepError(f"parameter {k!r} is not sweepable; valid: {', '.join(TIRE_SCALE_OPTIONS)}")
+            if k not in sweepable:
+                raise SweepError(f"parameter {k!r} is not sweepable; valid: {', '.join(sweepable)}")
             if self.sampling == "latin_hypercube":
                 if len(v) != 2 or not 0 < v[0] < v[1]:
                     raise SweepError(f"parameter {k}: latin_hypercube needs [lo, hi] with 0 < lo < hi; got {v!r}")
             elif not v or any(x <= 0 for x in v):
                 raise SweepError(f"parameter {k}: full_factorial needs a list of positive levels; got {v!r}")
+            for x in v:  # within the model's range (the car's option bounds)
+                try:
+                    resolve_options("assembled", {k: float(x)})
+                except ConfigError as exc:
+                    raise SweepError(f"parameter {k}: {exc}") from None
         if self.sampling == "latin_hypercube" and self.samples < 1:
             raise SweepError(f"samples must be >= 1; got {self.samples}")
         if not 0.0 <= self.validate_fraction <= 1.0:
@@ -90,6 +116,7 @@ class SweepSpec:
             seed = 0
             validate_fraction = 0.1
             tire = "stock"
+            interface = "hub_z"               # or "full" (the five hub DOFs)
             [frequency]
             f_min = 5.0
             f_max = 70.0
@@ -107,7 +134,7 @@ class SweepSpec:
             raise SweepError(f"{path}: not valid TOML ({exc})") from None
         freq = data.pop("frequency", {})
         params = data.pop("parameters", None)
-        known = {"name", "sampling", "samples", "seed", "validate_fraction", "tire"}
+        known = {"name", "sampling", "samples", "seed", "validate_fraction", "tire", "interface"}
         unknown = set(data) - known
         if unknown:
             raise SweepError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; valid: {', '.join(sorted(known | {'frequency', 'parameters'}))}")
@@ -141,34 +168,64 @@ class Job:
     index: int
     parameters: dict
     frequency_hz: np.ndarray
-    suspension_h: np.ndarray  # hub z receptance of the decoupled suspension, (n_freq,)
+    suspension_h: np.ndarray  # the point's decoupled suspension on the interface, (n_freq, n, n)
     tire: str = "stock"
     validate: bool = False
+    interface: str = "hub_z"
 
 
-def suspension_for(frequency_hz, tire: str = "stock") -> fbs.FRF:
-    """The suspension, decoupled once from the simulated stock car (wire, hub z; `tire_known`)."""
+def _interface_labels(interface: str) -> list[str]:
+    return ["hub:z"] if interface == "hub_z" else list(HUB_INTERFACE)
+
+
+def _tire_frf(f, interface: str, **options) -> fbs.FRF:
+    """The tire alone on the interface: wire-preloaded and per load-cell force (hub z), or under
+    its static hub wrench with ideal hub actuators (full)."""
+    if interface == "hub_z":
+        return _vertical(build("tire_only", **options), f)
+    hub = _interface_labels(interface)
+    return linear_frf(build("tire_only", excitation="virtual", **options), inputs=hub, outputs=hub, frequency_hz=f)
+
+
+def _car_frf(f, interface: str, **options) -> fbs.FRF:
+    """The simulated car on the interface (wire excitation for hub z, hub actuators for full)."""
+    if interface == "hub_z":
+        return _vertical(build("assembled", excitation="wire", friction=False, **options), f)
+    hub = _interface_labels(interface)
+    return linear_frf(build("assembled", excitation="virtual", friction=False, **options), inputs=hub, outputs=hub, frequency_hz=f)
+
+
+def suspension_for(frequency_hz, tire: str = "stock", interface: str = "hub_z", **suspension) -> fbs.FRF:
+    """The suspension, decoupled once from the simulated car on the stock tire (as `tire_known`
+    on either interface); ``suspension`` holds `SUSPENSION_PARAMETERS` values for another one."""
     f = np.asarray(frequency_hz, float)
-    A = _vertical(build("assembled", excitation="wire", tire=tire, friction=False), f)
-    T = _vertical(build("tire_only", tire=tire), f)
-    return fbs.decouple(A, T, interface=["hub:z"])
+    A = _car_frf(f, interface, tire=tire, **suspension)
+    return fbs.decouple(A, _tire_frf(f, interface, tire=tire), interface=_interface_labels(interface))
+
+
+def split_parameters(parameters: dict) -> tuple[dict, dict]:
+    """(tire factors, suspension parameters) of one sweep point."""
+    return ({k: v for k, v in parameters.items() if k in TIRE_SCALE_OPTIONS},
+            {k: v for k, v in parameters.items() if k in SUSPENSION_PARAMETERS})
 
 
 def run_job(job: Job) -> dict:
     """One point: the variant tire alone, recoupled with the suspension; optionally simulated."""
     t0 = time.perf_counter()
     f = job.frequency_hz
-    S = fbs.FRF(f, job.suspension_h[:, None, None], ["hub:z"], ["hub:z"], "receptance")
-    T = _vertical(build("tire_only", tire=job.tire, **job.parameters), f)
+    hub = _interface_labels(job.interface)
+    S = fbs.FRF(f, job.suspension_h, hub, hub, "receptance")
+    tire_factors, _ = split_parameters(job.parameters)
+    T = _tire_frf(f, job.interface, tire=job.tire, **tire_factors)
     tc = time.perf_counter()
-    P = fbs.couple(S, T, interface=["hub:z"])
+    P = fbs.couple(S, T, interface=hub)
     t_couple = time.perf_counter() - tc
     t_predict = time.perf_counter() - t0
-    out = {"index": job.index, "tire": T.H[:, 0, 0], "predicted": P.H[:, 0, 0], "predict_s": t_predict, "couple_s": t_couple}
+    zz = lambda frf: frf.response("hub:z", "hub:z")
+    out = {"index": job.index, "tire": zz(T), "predicted": zz(P), "predict_s": t_predict, "couple_s": t_couple}
     if job.validate:
         t1 = time.perf_counter()
-        A = _vertical(build("assembled", excitation="wire", tire=job.tire, friction=False, **job.parameters), f)
-        out["simulated"] = A.H[:, 0, 0]
+        out["simulated"] = zz(_car_frf(f, job.interface, tire=job.tire, **job.parameters))
         out["simulate_s"] = time.perf_counter() - t1
     return out
 
@@ -220,8 +277,23 @@ def _progress(done: int, total: int, t0: float, _last=[-1]) -> None:
         sys.stderr.write("\n")
 
 
+class RayExecutor(Executor):
+    """Ray tasks behind the `concurrent.futures` interface: ``submit`` starts a task (one CPU, no
+    Ray-side retry: the sweep retries itself) and returns the task's ``ObjectRef.future()``."""
+
+    def __init__(self, ray):
+        self._ray = ray
+        self._remote = {}
+
+    def submit(self, fn, /, *args, **kwargs):
+        if fn not in self._remote:
+            self._remote[fn] = self._ray.remote(fn).options(num_cpus=1, max_retries=0)
+        return self._remote[fn].remote(*args, **kwargs).future()
+
+
 def make_executor(kind: str = "local", *, workers: int | None = None, address: str | None = None):
-    """(executor, closer): a process pool, or Dask's executor on ``address`` or a local cluster."""
+    """(executor, closer): a process pool, Dask's executor or Ray tasks, on ``address`` or on a
+    local cluster started here with ``workers`` processes."""
     if kind == "local":
         pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count())
         return pool, pool.shutdown
@@ -239,6 +311,16 @@ def make_executor(kind: str = "local", *, workers: int | None = None, address: s
             cluster.close()
 
         return client.get_executor(), close
+    if kind == "ray":
+        try:
+            import ray
+        except ImportError:
+            raise SweepError("executor 'ray' needs the ray package (pip install ray)") from None
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=workers or os.cpu_count(), include_dashboard=False, log_to_driver=False)
+        return RayExecutor(ray), ray.shutdown
     raise SweepError(f"executor {kind!r} is not one of {', '.join(EXECUTORS)}")
 
 
@@ -254,8 +336,13 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
     f = spec.frequency_hz
     points = spec.points()
     check = spec.validated(len(points))
-    S = suspension_for(f, spec.tire).H[:, 0, 0]
-    jobs = [Job(i, p, f, S, spec.tire, i in check) for i, p in enumerate(points)]
+    suspensions: dict[tuple, np.ndarray] = {}  # one decoupling per distinct suspension
+    for p in points:
+        key = tuple(sorted(split_parameters(p)[1].items()))
+        if key not in suspensions:
+            suspensions[key] = suspension_for(f, spec.tire, spec.interface, **dict(key)).H
+    jobs = [Job(i, p, f, suspensions[tuple(sorted(split_parameters(p)[1].items()))], spec.tire, i in check, spec.interface)
+            for i, p in enumerate(points)]
     status: dict[int, dict] = {}
     todo = []
     for j in jobs:

@@ -23,6 +23,10 @@ def spec(**kw):
     (dict(parameters={"tire_static_scale": [2.0, 1.0]}), "parameter tire_static_scale: latin_hypercube needs [lo, hi] with 0 < lo < hi"),
     (dict(sampling="sobol"), "sampling 'sobol' is not one of latin_hypercube, full_factorial"),
     (dict(validate_fraction=1.5), "validate_fraction must lie in [0, 1]; got 1.5"),
+    (dict(sampling="full_factorial", parameters={"tire_static_scale": [1.0, 50.0]}),
+     "parameter tire_static_scale: assembled: option tire_static_scale=50.0 is outside [0.3, 3.0]"),
+    (dict(parameters={"spring_rate_n_per_m": [700.0, 1500.0]}),
+     "parameter spring_rate_n_per_m: assembled: option spring_rate_n_per_m=700.0 is outside [824.0, 1538.0]"),
 ])
 def test_bad_specifications_are_refused_by_name(kw, message):
     with pytest.raises(SweepError) as info:
@@ -61,31 +65,42 @@ def test_toml_spec_and_cli_errors(tmp_path, capsys):
     assert s.samples == 2 and s.df == 2.0 and list(s.parameters) == ["tire_dynamic_scale"]
 
 
-def test_local_and_dask_executors_give_identical_results(tmp_path):
-    """The same jobs on a local process pool and on a Dask LocalCluster, bit for bit; the
-    validated point's prediction matches its full simulation (recoupling is exact here up to
-    the hub-z interface's neglect of the hub rotations)."""
+def test_local_dask_and_ray_executors_give_identical_results(tmp_path):
+    """The same jobs on a local process pool, a Dask LocalCluster and a local Ray instance, bit
+    for bit; the validated point's prediction matches its full simulation (recoupling is exact
+    here up to the hub-z interface's neglect of the hub rotations)."""
     s = spec(samples=2, validate_fraction=0.5)
-    run_sweep(s, tmp_path / "local", executor="local", workers=2, progress=False)
-    run_sweep(s, tmp_path / "dask", executor="dask", workers=2, progress=False)
+    for executor in ("local", "dask", "ray"):
+        run_sweep(s, tmp_path / executor, executor=executor, workers=2, progress=False)
     for i in range(2):
-        a, b = read_job(tmp_path / "local", i), read_job(tmp_path / "dask", i)
-        assert np.array_equal(a["predicted"], b["predicted"]) and np.array_equal(a["tire"], b["tire"])
+        a = read_job(tmp_path / "local", i)
+        for other in ("dask", "ray"):
+            b = read_job(tmp_path / other, i)
+            assert np.array_equal(a["predicted"], b["predicted"]) and np.array_equal(a["tire"], b["tire"])
     checked = [i for i in range(2) if "simulated" in read_job(tmp_path / "local", i)]
     assert len(checked) == 1
     r = read_job(tmp_path / "local", checked[0])
     assert np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max() < 0.2
 
 
+def _fails_on_2(job):
+    """A point whose job always raises (job 2), the others run normally."""
+    from rig.sweep import run_job
+
+    if job.index == 2:
+        raise ValueError("tire model refused this point")
+    return run_job(job)
+
+
 def test_resume_redoes_only_missing_jobs_and_a_bad_point_loses_nothing(tmp_path):
-    s = spec(sampling="full_factorial", parameters={"tire_static_scale": [1.0, 1.1, 50.0]})  # 50: outside the option's bounds
-    index = run_sweep(s, tmp_path, workers=2, progress=False)
+    s = spec(sampling="full_factorial", parameters={"tire_static_scale": [1.0, 1.1, 1.2]})
+    index = run_sweep(s, tmp_path, workers=2, progress=False, job_function=_fails_on_2)
     status = {j["index"]: j for j in index["jobs"]}
     assert status[0]["status"] == status[1]["status"] == "done"
-    assert status[2]["status"] == "failed" and status[2]["attempts"] == 2 and "outside" in status[2]["error"]
+    assert status[2]["status"] == "failed" and status[2]["attempts"] == 2 and "refused" in status[2]["error"]
     before = read_job(tmp_path, 1)["predicted"]
     (tmp_path / "jobs" / "job_00001.h5").unlink()
-    index = run_sweep(s, tmp_path, workers=2, resume=True, progress=False)
+    index = run_sweep(s, tmp_path, workers=2, resume=True, progress=False, job_function=_fails_on_2)
     status = {j["index"]: j for j in index["jobs"]}
     assert status[0].get("resumed") is True and "resumed" not in status[1]
     assert np.array_equal(read_job(tmp_path, 1)["predicted"], before)
@@ -113,3 +128,34 @@ def test_a_killed_worker_is_retried_and_the_sweep_finishes(tmp_path, monkeypatch
     assert (tmp_path / "marker").exists()
     assert all(status[i]["status"] == "done" for i in range(3))
     assert status[1]["attempts"] == 2
+
+
+def test_spring_rate_points_get_their_own_suspension(tmp_path):
+    """A suspension parameter gives each distinct suspension its own decoupling: each car is
+    predicted within the hub-z interface's error of its full simulation, and the change the
+    stiffer spring makes (about 1 % of the hub receptance, the tire dominates) is predicted."""
+    s = spec(sampling="full_factorial", parameters={"spring_rate_n_per_m": [1199.0, 1538.0], "wheel_mass_scale": [1.25]},
+             validate_fraction=1.0, f_min=5.0, f_max=30.0)
+    index = run_sweep(s, tmp_path, workers=2, progress=False)
+    assert [j["status"] for j in index["jobs"]] == ["done", "done"]
+    stock, stiff = read_job(tmp_path, 0), read_job(tmp_path, 1)
+    assert np.array_equal(stock["tire"], stiff["tire"])  # the same (heavier) wheel on both
+    for r in (stock, stiff):
+        assert np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max() < 0.05
+    change_predicted = stiff["predicted"] - stock["predicted"]
+    change_simulated = stiff["simulated"] - stock["simulated"]
+    assert np.abs(change_predicted - change_simulated).max() < 0.1 * np.abs(change_simulated).max()
+
+
+def test_full_hub_interface_carries_a_wheel_mass_change_that_hub_z_cannot():
+    """A lighter wheel moves the car's top peak through the wheel's inertia on the hub
+    rotations: recoupling on the five hub DOFs predicts it, on hub z alone it does not."""
+    from rig.sweep import Job, run_job, suspension_for
+
+    f = np.arange(30.0, 70.0, 0.5)
+    err = {}
+    for interface in ("hub_z", "full"):
+        S = suspension_for(f, interface=interface).H
+        r = run_job(Job(0, {"wheel_mass_scale": 0.83}, f, S, "stock", True, interface))
+        err[interface] = np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max()
+    assert err["full"] < 0.01 and err["hub_z"] > 0.05
