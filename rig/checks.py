@@ -28,6 +28,41 @@ def linear_modes(m: mujoco.MjModel, f_max_hz: float = 70.0) -> list[tuple[float,
     return sorted(out)
 
 
+@dataclass(frozen=True)
+class ModeVisibility:
+    frequency_hz: float
+    damping_ratio: float
+    peak_receptance_m_per_n: float  # the mode's own contribution at its resonance, |c v||w b| / (|Re s| T)
+
+
+def mode_visibility(m: mujoco.MjModel, *, input: str, output: str = "hub:z", f_max_hz: float = 70.0) -> list[ModeVisibility]:
+    """How strongly each mode below ``f_max_hz`` shows in one FRF of the friction-free twin.
+
+    From the discrete linearisation's eigen-decomposition A = V diag(lambda) V^-1: mode k adds
+    (C v_k)(w_k B) / (z - lambda_k) to the FRF, whose size at resonance is about
+    |C v_k||w_k B| / (|Re s_k| T). A mode can sit in band and still not show as a peak when
+    this is small next to the FRF's level there (the seed's 10-20 Hz question).
+    """
+    from .assembly import settled_data
+    from .linear import _input_weights, _output_rows
+
+    d = settled_data(m)
+    ss = linearize(m, d)
+    mujoco.mj_forward(m, d)
+    lam, V = np.linalg.eig(ss.A)
+    W = np.linalg.inv(V)
+    s = np.log(lam.astype(complex)) / ss.timestep
+    b = W @ (ss.B @ _input_weights(m, d, input))
+    rows, M = _output_rows(m, d, output)
+    c = (M @ (ss.C[rows] @ V))[0]
+    out = []
+    for k in range(s.size):
+        fk = abs(s[k]) / (2 * math.pi)
+        if s[k].imag > 0 and fk < f_max_hz:
+            out.append(ModeVisibility(fk, -s[k].real / abs(s[k]), float(abs(c[k] * b[k]) / (abs(s[k].real) * ss.timestep))))
+    return sorted(out, key=lambda q: q.frequency_hz)
+
+
 def first_vertical_mode(modes) -> tuple[float, float, float]:
     """The first vertical mode among `linear_modes`: the largest bearing share below 25 Hz."""
     low = [q for q in modes if q[0] < 25.0]

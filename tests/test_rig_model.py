@@ -265,3 +265,18 @@ def test_tire_variant_factors_act_and_keep_the_design_pose():
     t = lambda m, name: m.tendon_stiffness[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name)]
     assert t(stiff, "tire/static_left_0") == pytest.approx(1.2 * t(base, "tire/static_left_0"), rel=1e-9)
     assert t(stiff, "tire/tread_y") == pytest.approx(2.0 * t(base, "tire/tread_y"), rel=1e-9)
+
+
+def test_mode_visibility_estimates_a_dominant_modes_peak():
+    """The wheel on its tire (ideal hub force) has one dominant vertical mode: its own peak size
+    from the eigen-decomposition matches the FRF at its damped frequency."""
+    from rig.checks import mode_visibility
+
+    m = rig.build("tire_only", excitation="virtual")
+    modes = mode_visibility(m, input="hub:z", f_max_hz=200.0)
+    top = max(modes, key=lambda q: q.peak_receptance_m_per_n)
+    assert 40.0 < top.frequency_hz < 55.0
+    f_d = top.frequency_hz * np.sqrt(1.0 - top.damping_ratio**2)
+    H = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=[f_d]).H[0, 0, 0]
+    assert abs(H) == pytest.approx(top.peak_receptance_m_per_n, rel=0.05)
+    assert all(q.peak_receptance_m_per_n < 0.2 * top.peak_receptance_m_per_n for q in modes if q is not top)

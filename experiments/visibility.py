@@ -1,0 +1,128 @@
+"""Why the seed's 10-20 Hz peaks do not show on the twin: mode visibility against the shock seal.
+
+Issue 3's open question. The calibrated twin has modes in and near 10-20 Hz (wheel spin on the
+tread, steer about the kingpin) but none shows as a peak in the assembled unsprung accelerance.
+This study takes the calibrated twin and variants of its open parameters, and for each prints
+the modes below 60 Hz with their damping and their own peak size in the hub z FRF
+(`rig.checks.mode_visibility`), and the peaks of the short-stinger, one-bearing hub z
+accelerance per load-cell force (`fbs.peaks.find_peaks`, 0.5 dB prominence), with the stock and
+the stiff spring, plus the first vertical mode with two bearings.
+
+Variants (what changes from `models/calibration.json`):
+
+* ``calibrated``: nothing.
+* ``seal_lossless``: the stuck dry shock seal's Maxwell branch made elastic (damping x 1000),
+  so the seal is a lossless spring of its relaxed + Maxwell stiffness.
+* ``seal_lossless_retuned``: a lossless stuck seal with its stiffness, the tread's fore-aft
+  stiffness and the tie rod's (steering compliance) retuned by hand-run Nelder-Mead for peaks
+  at 13.5 / 14.7 / 16.5 Hz and a dominant peak at 46.5 Hz.
+* ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing, which keeps a
+  heavily damped first vertical mode near 8 Hz.
+
+    python experiments/visibility.py [--out DIR] [--df HZ]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import rig
+from calibrate import Calibration
+from fbs.peaks import find_peaks
+from rig.checks import first_vertical_mode, linear_modes, mode_visibility
+from rig.linear import measured_frf
+from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+
+SEED_PEAKS_10_20_HZ = (13.5, 14.7, 16.5)
+
+VARIANTS: dict[str, dict[tuple, float]] = {
+    "calibrated": {},
+    "seal_lossless": {("shock_seal", "maxwell_damping_n_s_per_m"): 1000.0},  # a factor, see scale()
+    "seal_lossless_retuned": {
+        ("shock_seal", "static_stiffness_n_per_m"): 9277.0,
+        ("shock_seal", "maxwell_stiffness_n_per_m"): 44716.0,
+        ("shock_seal", "maxwell_damping_n_s_per_m"): 19954.0,
+        ("tire_stock", "tread_x_stiffness_n_per_m"): 5577.0,
+        ("corner", "tierod_stiffness_n_per_m"): 4239.0,
+    },
+    "soft_seal_lossless": {
+        ("shock_seal", "static_stiffness_n_per_m"): 5000.0,
+        ("shock_seal", "maxwell_stiffness_n_per_m"): 1000.0,
+        ("shock_seal", "maxwell_damping_n_s_per_m"): 1.0e5,
+        ("bearing", "presliding_damping_n_s_per_m"): 50.0,
+        ("corner", "tierod_stiffness_n_per_m"): 141000.0,
+        ("tire_stock", "tread_x_stiffness_n_per_m"): 2316.0,
+    },
+}
+SCALED = {"seal_lossless"}  # variants whose values are factors on the calibrated ones
+
+
+def apply(cal: Calibration, name: str) -> None:
+    for path, value in VARIANTS[name].items():
+        cal.set(path, value * cal.get(path) if name in SCALED else value)
+    cal.changed()
+
+
+def study_variant(name: str, f: np.ndarray) -> dict:
+    with Calibration() as cal:
+        apply(cal, name)
+        out: dict = {"overrides": {".".join(p): v for p, v in VARIANTS[name].items()}}
+        m = rig.build("assembled", stinger="short", friction=False)
+        acc = measured_frf(m, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
+        out["accelerance"] = acc
+        out["peaks"] = [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
+                        for p in find_peaks(f, acc, f_max=60.0, min_prominence_db=0.5)]
+        out["modes"] = [(round(float(q.frequency_hz), 2), round(float(q.damping_ratio), 3), float(f"{q.peak_receptance_m_per_n:.3g}"))
+                        for q in mode_visibility(m, input="shaker", f_max_hz=60.0)]
+        out["first_vertical"] = [round(float(v), 3) for v in first_vertical_mode(linear_modes(m))]
+        stiff = rig.build("assembled", stinger="short", friction=False, spring_rate_n_per_m=1538.0)
+        acc_stiff = measured_frf(stiff, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
+        out["peaks_stiff_spring"] = [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
+                                     for p in find_peaks(f, acc_stiff, f_max=60.0, min_prominence_db=0.5)]
+        two = rig.build("assembled", stinger="short", friction=False, bearings=2)
+        out["first_vertical_two_bearings"] = [round(float(v), 3) for v in first_vertical_mode(linear_modes(two))]
+    in_band = [p for p in out["peaks"] if 10.0 <= p[0] <= 20.0]
+    out["peaks_10_20_hz"] = [p[0] for p in in_band]
+    high = [p for p in out["peaks"] if 25.0 <= p[0] <= 60.0]
+    out["dominant_peak_hz"] = max(high, key=lambda p: p[1])[0] if high else float("nan")
+    return out
+
+
+def main(argv=None) -> int:
+    args = parse_study(study_parser(__doc__, "visibility"), argv)
+    t0 = time.perf_counter()
+    f = np.arange(5.0, 60.0 + 1e-9, args.df)
+    results = {}
+    for name in VARIANTS:
+        print(f"variant {name} ...", flush=True)
+        results[name] = study_variant(name, f)
+        r = results[name]
+        print(f"  first vertical (Hz, zeta, bearing share): {r['first_vertical']}; two bearings: {r['first_vertical_two_bearings']}")
+        print(f"  modes (Hz, zeta, own peak m/N): {r['modes']}")
+        print(f"  peaks (Hz, dB, prominence dB): {r['peaks']}")
+        print(f"  stiff spring peaks: {r['peaks_stiff_spring']}")
+    summary = {name: {k: v for k, v in r.items() if k != "accelerance"} for name, r in results.items()}
+    summary["wall_s"] = time.perf_counter() - t0
+    write_summary(args.out, summary)
+    bode_figure(args.out / "visibility.png",
+                [Curve(f, r["accelerance"], name) for name, r in results.items()],
+                title="assembled, short stinger, one bearing: hub z per load-cell force", ylabel="accelerance (1/kg)")
+    rows = []
+    for name, r in results.items():
+        rows.append((f"{name}: peaks 10-20 Hz (Hz)", ", ".join(map(str, SEED_PEAKS_10_20_HZ)),
+                     ", ".join(map(str, r["peaks_10_20_hz"])) or "none", ""))
+        rows.append((f"{name}: dominant peak 25-60 Hz (Hz)", "near 45", r["dominant_peak_hz"], ""))
+        rows.append((f"{name}: first vertical mode (Hz, damping ratio)", "~9, heavily damped",
+                     f"{r['first_vertical'][0]}, {r['first_vertical'][1]}", ""))
+    write_report(args.out, "Visibility of the 10-20 Hz modes against the shock seal", rows,
+                 notes="Peaks: `fbs.peaks.find_peaks`, 0.5 dB prominence, on the linearised twin. "
+                       "Regenerate: `python experiments/visibility.py`.")
+    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
