@@ -10,15 +10,16 @@ bearing unless said otherwise. Stages:
    Fig 110). The static curve (Eq 141) is not touched: the press test still follows it.
 2. **Corner, vertical**: Nelder-Mead (log parameters) over the stuck shock seal (relaxed and
    Maxwell stiffness, Maxwell damping), the stuck bearing (presliding stiffness, equivalent
-   viscous term), the lower arm's bend stiffness and the foam's ``omega_tau``. Targets: the
-   assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs 76 and 84; the stock tire
-   alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the suspension alone on the
-   stinger peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the
-   largest bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78). During the
-   search the foam is refitted with the closed-form single-mass tire (fast); stage 1 then
-   refits it exactly and the report uses that.
-3. **Report** both eigenvalues and FRF peaks next to the seed, including the 10-20 Hz arm peaks
-   (13.5 / 14.7 / 16.5 Hz), which this stage does not fit yet.
+   viscous term), the lower arm's bend stiffness, the foam's ``omega_tau``, the tread's
+   fore-aft stiffness (wheel spin on the patch) and the steering compliance (tie rod to a
+   servo saver). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
+   76 and 84; the stock tire alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
+   assembled peaks at 13.5, 14.7 and 16.5 Hz (Figs 81-84); the suspension alone on the stinger
+   peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the largest
+   bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78), weighted low
+   (`FIRST_MODE_WEIGHT`). During the search the foam is refitted with the closed-form
+   single-mass tire (fast); stage 1 then refits it exactly and the report uses that.
+3. **Report** both eigenvalues and FRF peaks next to the seed.
 
     python experiments/calibrate.py [--out DIR] [--dry-run] [--report-only] [--max-evaluations N]
 
@@ -31,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from itertools import combinations
 import sys
 import time
 from pathlib import Path
@@ -66,7 +68,13 @@ VERTICAL_KNOBS = {
     "bearing_damping": ("bearing", "presliding_damping_n_s_per_m"),
     "lca_bend": ("arm_joints", "lca_bend", "stiffness_n_m_per_rad"),
     "omega_tau": ("tire_stock", "omega_tau_at_peak"),
+    "tread_x": ("tire_stock", "tread_x_stiffness_n_per_m"),
+    "steering": ("corner", "tierod_stiffness_n_per_m"),
 }
+#: Weight of the first vertical mode in stage 2's cost. Low: the seed itself calls its 9 Hz
+#: identification uncertain (§5.3.1, after Fig 77), while the 10-20 Hz peaks, the dominant peak
+#: and the suspension-alone peaks are the findings its decoupling study rests on.
+FIRST_MODE_WEIGHT = 0.1
 
 
 class Calibration:
@@ -192,8 +200,14 @@ def evaluate(cal: Calibration) -> dict:
 
 
 def _match(peaks, targets, lo, hi) -> float:
-    found = [x for x, _ in peaks if lo <= x <= hi]
-    return sum(min([abs(x / t - 1) for x in found] + [0.3]) ** 2 for t in targets)
+    """Squared relative misses of ``targets`` by the peaks in [lo, hi], each peak serving one
+    target (ascending order kept); a target left without a peak costs 0.3**2."""
+    found = sorted(x for x, _ in peaks if lo <= x <= hi)
+    targets = sorted(targets)
+    if len(found) >= len(targets):  # the best ordered choice of len(targets) peaks
+        return min(sum((x / t - 1) ** 2 for x, t in zip(c, targets)) for c in combinations(found, len(targets)))
+    best = min(sum((x / t - 1) ** 2 for x, t in zip(found, c)) for c in combinations(targets, len(found))) if found else 0.0
+    return best + (len(targets) - len(found)) * 0.3**2
 
 
 def vertical_cost(r: dict) -> float:
@@ -203,8 +217,9 @@ def vertical_cost(r: dict) -> float:
     else:
         e = (top[0] / DOMINANT_PEAK_HZ - 1) ** 2 + 0.01 * max(0.0, DOMINANCE_DB - (top[1] - r["level_15_hz_db"])) ** 2
     e += _match(r["suspension_peaks"], SUSPENSION_PEAKS_HZ, 30.0, 60.0)
+    e += _match(r["assembled_peaks"], ARM_TARGETS_HZ, 10.0, 20.0)
     f1, z1, _ = first_vertical_mode(r["modes"])
-    return e + 0.5 * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
+    return e + FIRST_MODE_WEIGHT * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
 
 
 def fit_vertical(cal: Calibration, max_evaluations: int) -> dict:
@@ -275,9 +290,13 @@ def main(argv=None) -> int:
             summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations)
             cal.data["provenance"]["shock_seal"] = cal.data["provenance"]["bearing"] = (
                 "experiments/calibrate.py stage 2: Nelder-Mead on the linearised twin against the dominant assembled peak "
-                f"({DOMINANT_PEAK_HZ} Hz), the suspension-alone peaks {SUSPENSION_PEAKS_HZ} Hz and the first vertical mode "
-                f"({FIRST_MODE_HZ} Hz, damping ratio {FIRST_MODE_ZETA}); two bearings scale the bearing terms by 0.057 / 0.013"
+                f"({DOMINANT_PEAK_HZ} Hz), the assembled peaks {ARM_TARGETS_HZ} Hz, the suspension-alone peaks "
+                f"{SUSPENSION_PEAKS_HZ} Hz and the first vertical mode ({FIRST_MODE_HZ} Hz, damping ratio {FIRST_MODE_ZETA}, "
+                f"weight {FIRST_MODE_WEIGHT}); two bearings scale the bearing terms by 0.057 / 0.013"
             )
+            cal.data["provenance"]["corner"] = (
+                "plastic RC ball joint (chosen); tie rod: experiments/calibrate.py stage 2 (the steering compliance of the "
+                "toe link and servo saver, fitted with the other stage 2 parameters)")
             omega_tau = cal.data["tire_stock"]["omega_tau_at_peak"]
             for tire in ("stock", "soft"):
                 print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
@@ -285,7 +304,8 @@ def main(argv=None) -> int:
                 cal.data["provenance"][f"tire_{tire}"] = (
                     f"experiments/calibrate.py stage 1: Maxwell branch with omega tau = {omega_tau:.4g} at "
                     f"{TIRE_TARGETS_HZ[tire]} Hz (stage 2), stiffness solved for the wire-preloaded tire-alone peak (seed Fig "
-                    f"{'94' if tire == 'stock' else '110'}); tread stiffness nominal"
+                    f"{'94' if tire == 'stock' else '110'}); "
+                    + ("fore-aft tread stiffness from stage 2, lateral nominal" if tire == "stock" else "tread stiffness nominal")
                 )
         else:
             for tire in ("stock", "soft"):
@@ -315,7 +335,7 @@ def main(argv=None) -> int:
         ("first vertical mode, 2 bearings (Hz)", "vanishes", round(two["first_vertical_mode_hz"], 2),
          f"damping ratio {two['first_vertical_damping_ratio']:.3f}"),
         ("dominant assembled peak (Hz)", "near 45", round(top[0], 2), f"{top[1] - result['level_15_hz_db']:.1f} dB above the 15 Hz level"),
-        ("assembled peaks, 10-20 Hz (Hz)", ", ".join(map(str, ARM_TARGETS_HZ)), arm or "none", "not fitted yet"),
+        ("assembled peaks, 10-20 Hz (Hz)", ", ".join(map(str, ARM_TARGETS_HZ)), arm or "none", ""),
         ("suspension alone peaks, 30-60 Hz (Hz)", ", ".join(map(str, SUSPENSION_PEAKS_HZ)), [x for x in susp if 30 <= x <= 60] or "none", ""),
         ("assembled modes below 70 Hz (Hz)", "", one["modes_hz"], "eigenvalues of the linearised twin"),
         ("press test max relative error", "< 3 %", f"{100 * summary['press_test_max_rel_error']:.2f} %", ""),

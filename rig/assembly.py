@@ -778,8 +778,13 @@ def build(config: str, **overrides) -> mujoco.MjModel:
     key.name = "settled"
     key.qpos = [0.0] * nq
     m = spec.compile()
-    m.key_qpos[0] = m.qpos0
     targets = _preload_targets(config, options)
+    if "dead_load" in targets and config == "tire_only" and options["preload_n"] is None:
+        # Start the free wheel where it sits in the car, so that the car's hub wrench holds
+        # it there exactly (rolling is neutral: a wheel started elsewhere stays elsewhere).
+        j = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "tire/free")
+        m.qpos0[m.jnt_qposadr[j] : m.jnt_qposadr[j] + 7] = assembled_statics(options["tire"]).wheel_pose
+    m.key_qpos[0] = m.qpos0
     _initial_preloads(m, targets)
     d = _solve_preloads(m, config, targets)
     bearing = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
@@ -826,6 +831,8 @@ class AssembledStatics:
     tire_load_n: float  # vertical road force on the tire
     coilover_free_length_m: float  # puts the linkage at its design pose
     hub_wrench: tuple  # what the upright applies to the wheel assembly at the hub centre
+    axle_axis: tuple = (0.0, 1.0, 0.0)  # the wheel's spin axis (world), settled
+    wheel_pose: tuple = ()  # the wheel body's settled position and quaternion (7,), world
 
 
 @lru_cache(maxsize=16)
@@ -836,8 +843,15 @@ def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, 
     d = settled_data(m)
     t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
     # In equilibrium the upright holds the wheel assembly against everything else acting on it.
-    hub_wrench = -external_wrench(m, d, "tire/wheel", WHEEL_CENTRE)
-    return AssembledStatics(tire_force(m, d), float(m.tendon_lengthspring[t, 0]), tuple(hub_wrench))
+    # About the settled wheel centre, where the dead loads act (about the design point the
+    # vertical load's lever would leave a spurious moment about the axle).
+    centre = d.site_xpos[_id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/centre")].copy()
+    hub_wrench = -external_wrench(m, d, "tire/wheel", centre)
+    wheel = _id(m, mujoco.mjtObj.mjOBJ_BODY, "tire/wheel")
+    axle = d.xmat[wheel].reshape(3, 3)[:, 1]
+    pose = np.concatenate([d.xpos[wheel], d.xquat[wheel]])
+    return AssembledStatics(tire_force(m, d), float(m.tendon_lengthspring[t, 0]), tuple(hub_wrench), tuple(map(float, axle)),
+                            tuple(map(float, pose)))
 
 
 WHEEL_ASSEMBLY_MASS_KG = 0.410  # wheel 0.408 + two 1 g foam nodes (tire_*.xml)
@@ -868,11 +882,18 @@ def _preload_targets(config: str, options: dict) -> dict:
             t["wire"] = float(load)
         elif options["preload_n"] is None:
             # The static wrench the upright applies to the wheel assembly in the car, less its
-            # fore-aft force and spin moment: a free wheel rolls, so it can take neither (in the
-            # car both are ~1e-4 of the vertical load; any residue would roll the wheel away).
-            w = list(assembled_statics(options["tire"]).hub_wrench)
-            w[0] = w[4] = 0.0
-            t["dead_load"] = w
+            # force along the rolling direction and its moment about the axle: a free wheel
+            # rolls, so it can take neither (in the car both are ~1e-4 of the vertical load; any
+            # residue would roll the wheel away). Both are taken along the settled axle, which
+            # camber and steer tilt off the world Y axis.
+            statics = assembled_statics(options["tire"])
+            a = np.asarray(statics.axle_axis)
+            rolling = np.cross(a, [0.0, 0.0, 1.0])
+            rolling /= np.linalg.norm(rolling)
+            force, moment = np.asarray(statics.hub_wrench[:3]), np.asarray(statics.hub_wrench[3:])
+            force = force - (force @ rolling) * rolling
+            moment = moment - (moment @ a) * a
+            t["dead_load"] = [*map(float, force), *map(float, moment)]
         else:
             t["dead_load"] = [0.0, 0.0, -float(load), 0.0, 0.0, 0.0]
     elif config == "suspension_only":

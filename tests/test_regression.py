@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "experiments"))
 
@@ -25,14 +24,13 @@ def test_decoupled_tire_peak():
     assert abs(decoupled / 47.3 - 1) < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="not yet: the twin's vertical-only decoupling peaks at 51.6 Hz against the tire "
-                   "alone's 47.3 Hz (+9.1 %; seed +4.1 %), `python experiments/suspension_known.py`")
 def test_seed_faithful_decoupling_stays_near_the_tire_alone():
-    """Stinger-supported suspension, hub z only, as the seed did (it got 49.3 Hz against 47.3 Hz:
-    +4.1 %). The seed's 10-20 Hz residue is not reproduced yet (the twin has no visible 10-20 Hz
-    arm peaks), so only the peak is guarded here."""
-    decoupled, alone, _ = seed_faithful_decoupling(np.arange(2.0, 70.0, 0.05))
+    """Stinger-supported suspension, hub z only, as the seed did (it got 49.3 Hz against 47.3 Hz,
+    +4.1 %, with spurious 10-20 Hz peaks left because the stinger stiffened the suspension-only
+    test): the decoupled peak stays within 6 % of the tire alone and the residue stays."""
+    decoupled, alone, residue = seed_faithful_decoupling(np.arange(2.0, 70.0, 0.05))
     assert abs(decoupled / alone - 1) < 0.06
+    assert residue and all(10.0 <= f <= 20.0 for f in residue)
 
 
 def test_recoupled_soft_tire_top_peak():

@@ -29,10 +29,12 @@ def test_multisine_matches_the_linearised_frf_with_unit_coherence():
     m = rig.build("assembled", excitation="virtual", friction=False)
     exc = Multisine(f_min=1.0, f_max=60.0, resolution_hz=0.5, level_n=0.05, seed=1)
     record = {}
-    H, coh = multisine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance", settle_periods=3, record=record)
+    # 8 settle periods (16 s): the lightly damped steer mode (8.85 Hz, damping ratio 0.015) must
+    # die out before two periods can agree to the coherence's 1e-9.
+    H, coh = multisine(m, exc, input="hub:z", outputs=OUTPUTS, quantity="accelerance", settle_periods=8, record=record)
     # The record keeps the two measured periods, stamped from the start of the run.
     n = exc.period(m.opt.timestep).size
-    assert record["response"].shape == (2 * n, 2) and record["time_s"][0] == 3 * n * m.opt.timestep
+    assert record["response"].shape == (2 * n, 2) and record["time_s"][0] == 8 * n * m.opt.timestep
     np.testing.assert_allclose(record["qpos_time_s"], record["time_s"] + m.opt.timestep, rtol=0, atol=1e-9)
     L = rig.linear_frf(m, inputs=["hub:z"], outputs=OUTPUTS, frequency_hz=H.frequency_hz, quantity="accelerance")
     ratio = H.H / L.H
@@ -67,10 +69,10 @@ def test_sweep_and_burst_random_match_the_linearised_frf():
 
 def test_a_record_that_ends_before_the_response_dies_out_warns():
     m = rig.build("assembled", excitation="virtual", friction=False)
-    sweep = Sweep(f_min=2.0, f_max=60.0, duration_s=8.0, level_n=0.05)
+    sweep = Sweep(f_min=2.0, f_max=28.0, duration_s=4.0, level_n=0.05)  # ends by the lightly damped 27 Hz spin mode
     with pytest.warns(UserWarning, match=r"not died out at the end of each record.*lengthen tail_s"):
         transient(m, sweep, input="hub:z", outputs=OUTPUTS, tail_s=0.0)
-    short = BurstRandom(f_min=2.0, f_max=60.0, frame_s=1.0, n_frames=2, level_n=0.05, burst_fraction=0.9)
+    short = BurstRandom(f_min=2.0, f_max=60.0, frame_s=0.25, n_frames=2, level_n=0.05, burst_fraction=0.9)
     with pytest.warns(UserWarning, match=r"not died out at the end of each frame.*lengthen frame_s"):
         transient(m, short, input="hub:z", outputs=OUTPUTS)
 

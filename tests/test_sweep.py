@@ -134,12 +134,12 @@ def test_spring_rate_points_get_their_own_suspension(tmp_path):
     """A suspension parameter gives each distinct suspension its own decoupling: each car is
     predicted within the hub-z interface's error of its full simulation, and the change the
     stiffer spring makes (about 1 % of the hub receptance, the tire dominates) is predicted."""
-    s = spec(sampling="full_factorial", parameters={"spring_rate_n_per_m": [1199.0, 1538.0], "wheel_mass_scale": [1.25]},
+    s = spec(sampling="full_factorial", parameters={"spring_rate_n_per_m": [1199.0, 1538.0], "tire_dynamic_scale": [1.2]},
              validate_fraction=1.0, f_min=5.0, f_max=30.0)
     index = run_sweep(s, tmp_path, workers=2, progress=False)
     assert [j["status"] for j in index["jobs"]] == ["done", "done"]
     stock, stiff = read_job(tmp_path, 0), read_job(tmp_path, 1)
-    assert np.array_equal(stock["tire"], stiff["tire"])  # the same (heavier) wheel on both
+    assert np.array_equal(stock["tire"], stiff["tire"])  # the same (stiffer) tire on both
     for r in (stock, stiff):
         assert np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max() < 0.05
     change_predicted = stiff["predicted"] - stock["predicted"]
@@ -158,4 +158,4 @@ def test_full_hub_interface_carries_a_wheel_mass_change_that_hub_z_cannot():
         S = suspension_for(f, interface=interface).H
         r = run_job(Job(0, {"wheel_mass_scale": 0.83}, f, S, "stock", True, interface))
         err[interface] = np.abs(r["predicted"] - r["simulated"]).max() / np.abs(r["simulated"]).max()
-    assert err["full"] < 0.01 and err["hub_z"] > 0.05
+    assert err["full"] < 0.01 and err["hub_z"] > 10 * err["full"]
