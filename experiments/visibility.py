@@ -1,23 +1,22 @@
-"""Why the seed's 10-20 Hz peaks do not show on the twin: mode visibility against the shock seal.
+"""Visibility of the seed's 10-20 Hz modes: how the shock seal's loss and stiffness decide it.
 
-Issue 3's open question. The calibrated twin has modes in and near 10-20 Hz (wheel spin on the
-tread, steer about the kingpin) but none shows as a peak in the assembled unsprung accelerance.
-This study takes the calibrated twin and variants of its open parameters, and for each prints
-the modes below 60 Hz with their damping and their own peak size in the hub z FRF
+Issue 3's question. A mode in 10-20 Hz shows as a peak of the assembled unsprung accelerance
+only if it moves the hub vertically and is lightly damped; the emptied shock's stuck dry seal
+decides both. For the calibrated twin and variants of its open parameters this prints the modes
+below 60 Hz with their damping and their own peak size in the hub z FRF
 (`rig.checks.mode_visibility`), and the peaks of the short-stinger, one-bearing hub z
 accelerance per load-cell force (`fbs.peaks.find_peaks`, 0.5 dB prominence), with the stock and
 the stiff spring, plus the first vertical mode with two bearings.
 
 Variants (what changes from `models/calibration.json`):
 
-* ``calibrated``: nothing.
-* ``seal_lossless``: the stuck dry shock seal's Maxwell branch made elastic (damping x 1000),
-  so the seal is a lossless spring of its relaxed + Maxwell stiffness.
-* ``seal_lossless_retuned``: a lossless stuck seal with its stiffness, the tread's fore-aft
-  stiffness and the tie rod's (steering compliance) retuned by hand-run Nelder-Mead for peaks
-  at 13.5 / 14.7 / 16.5 Hz and a dominant peak at 46.5 Hz.
-* ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing, which keeps a
-  heavily damped first vertical mode near 8 Hz.
+* ``calibrated``: nothing (stage 2 of `experiments/calibrate.py` with the 10-20 Hz targets).
+* ``previous_calibration``: stage 2 fitted without the 10-20 Hz targets (commit fc6c9e5): a
+  seal that relaxes at 74 Hz, lossy across 10-50 Hz, and a stiff tie rod. First vertical mode at
+  9.2 Hz, but no 10-20 Hz peak.
+* ``seal_elastic``: the calibrated seal with its Maxwell damping x 100, a lossless spring.
+* ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing: a heavily damped
+  first mode near 8 Hz, but the wheel hop (32 Hz) then dominates, not the seed's ~45 Hz.
 
     python experiments/visibility.py [--out DIR] [--df HZ]
 """
@@ -40,14 +39,19 @@ SEED_PEAKS_10_20_HZ = (13.5, 14.7, 16.5)
 
 VARIANTS: dict[str, dict[tuple, float]] = {
     "calibrated": {},
-    "seal_lossless": {("shock_seal", "maxwell_damping_n_s_per_m"): 1000.0},  # a factor, see scale()
-    "seal_lossless_retuned": {
-        ("shock_seal", "static_stiffness_n_per_m"): 9277.0,
-        ("shock_seal", "maxwell_stiffness_n_per_m"): 44716.0,
-        ("shock_seal", "maxwell_damping_n_s_per_m"): 19954.0,
-        ("tire_stock", "tread_x_stiffness_n_per_m"): 5577.0,
-        ("corner", "tierod_stiffness_n_per_m"): 4239.0,
+    "previous_calibration": {
+        ("shock_seal", "static_stiffness_n_per_m"): 7631.0,
+        ("shock_seal", "maxwell_stiffness_n_per_m"): 54990.0,
+        ("shock_seal", "maxwell_damping_n_s_per_m"): 117.9,
+        ("bearing", "presliding_stiffness_n_per_m"): 42.59,
+        ("bearing", "presliding_damping_n_s_per_m"): 6.286,
+        ("arm_joints", "lca_bend", "stiffness_n_m_per_rad"): 586.4,
+        ("corner", "tierod_stiffness_n_per_m"): 1.7e5,
+        ("tire_stock", "maxwell_stiffness_n_per_m"): 25679.2,
+        ("tire_stock", "maxwell_damping_n_s_per_m"): 202.62,
+        ("tire_stock", "tread_x_stiffness_n_per_m"): 6000.0,
     },
+    "seal_elastic": {("shock_seal", "maxwell_damping_n_s_per_m"): 100.0},  # a factor, see SCALED
     "soft_seal_lossless": {
         ("shock_seal", "static_stiffness_n_per_m"): 5000.0,
         ("shock_seal", "maxwell_stiffness_n_per_m"): 1000.0,
@@ -57,7 +61,7 @@ VARIANTS: dict[str, dict[tuple, float]] = {
         ("tire_stock", "tread_x_stiffness_n_per_m"): 2316.0,
     },
 }
-SCALED = {"seal_lossless"}  # variants whose values are factors on the calibrated ones
+SCALED = {"seal_elastic"}  # variants whose values are factors on the calibrated ones
 
 
 def apply(cal: Calibration, name: str) -> None:
