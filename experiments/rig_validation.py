@@ -105,6 +105,12 @@ def phase_split_deg(frf, a: str, b: str, axis: str, lo: float, hi: float, f) -> 
     return float(np.degrees(np.abs(d)).max())
 
 
+def visible(f_mode: float, zeta: float, peaks) -> bool:
+    """Whether a mode shows as a peak: a peak within 25 % of it, and damped below 1/sqrt(2)
+    (at or above that a single mode has no resonant peak, whatever lies near it)."""
+    return bool(zeta < 1 / np.sqrt(2) and any(abs(p / f_mode - 1) < 0.25 for p in peaks))
+
+
 def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "rig_validation"), argv)
     t0 = time.perf_counter()
@@ -126,8 +132,8 @@ def main(argv=None) -> int:
         "bare_rig_flatness_db": float(bare_db.max() - bare_db.min()),
         "first_vertical_peak_hz": f1,
         "first_vertical_damping_ratio": z1,
-        "first_vertical_visible_one_bearing": bool(any(abs(p / f1 - 1) < 0.25 for p in short_peaks)),
-        "first_vertical_visible_two_bearings": bool(any(abs(p / f1 - 1) < 0.25 for p in two_peaks)),
+        "first_vertical_visible_one_bearing": visible(f1, z1, short_peaks),
+        "first_vertical_visible_two_bearings": visible(f2, z2, two_peaks),
         "first_vertical_two_bearings_hz": f2,
         "first_vertical_two_bearings_damping_ratio": z2,
         "arm_peaks_hz": in_band(short_peaks, 10, 20),
