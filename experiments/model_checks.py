@@ -25,6 +25,14 @@ def main() -> int:
     print("rows", outs, "columns", HUB)
     for row, e in zip(outs, err):
         print(f"  {row:9s}", " ".join(f"{v:.1e}" for v in e))
+    from calibrate import Calibration  # the same additivity with the tie rod at its material stiffness
+
+    with Calibration() as cal:
+        cal.set(("corner", "tierod_stiffness_n_per_m"), 1.7e5)
+        cal.changed()
+        stiff = hub_additivity(np.linspace(2.0, 60.0, 581)).error
+    rig.assembly.assembled_statics.cache_clear()
+    print(f"additivity with stiff steering (tie rod 1.7e5 N/m): max {stiff.max():.1e}, hub z {stiff[2, 2]:.1e}")
     for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):
         ss = rig.linearize(rig.build(config, friction=False, **kw))
         s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep
