@@ -18,7 +18,7 @@ Variants (what changes from `models/calibration.json`):
 * ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing: a heavily damped
   first mode near 8 Hz, but the wheel hop (32 Hz) then dominates, not the seed's ~45 Hz.
 
-    python experiments/visibility.py [--out DIR] [--df HZ]
+    python experiments/visibility.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from fbs.peaks import find_peaks
 from rig.checks import first_vertical_mode, linear_modes, mode_visibility
 from rig.linear import measured_frf
 from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.store import StoredFRF, provenance, write_frfs
 
 SEED_PEAKS_10_20_HZ = (13.5, 14.7, 16.5)
 
@@ -75,8 +76,9 @@ def study_variant(name: str, f: np.ndarray) -> dict:
         apply(cal, name)
         out: dict = {"overrides": {".".join(p): v for p, v in VARIANTS[name].items()}}
         m = rig.build("assembled", stinger="short", friction=False)
-        acc = measured_frf(m, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
-        out["accelerance"] = acc
+        frf = measured_frf(m, outputs=["hub:z"], frequency_hz=f)
+        acc = frf.response("hub:z", "loadcell")
+        out["frf"], out["accelerance"] = frf, acc
         out["peaks"] = [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
                         for p in find_peaks(f, acc, f_max=60.0, min_prominence_db=0.5)]
         out["modes"] = [(round(float(q.frequency_hz), 2), round(float(q.damping_ratio), 3), float(f"{q.peak_receptance_m_per_n:.3g}"))
@@ -108,9 +110,16 @@ def main(argv=None) -> int:
         print(f"  modes (Hz, zeta, own peak m/N): {r['modes']}")
         print(f"  peaks (Hz, dB, prominence dB): {r['peaks']}")
         print(f"  stiff spring peaks: {r['peaks_stiff_spring']}")
-    summary = {name: {k: v for k, v in r.items() if k != "accelerance"} for name, r in results.items()}
+    summary = {name: {k: v for k, v in r.items() if k not in ("accelerance", "frf")} for name, r in results.items()}
     summary["wall_s"] = time.perf_counter() - t0
     write_summary(args.out, summary)
+    write_frfs(args.out / "frfs.h5", {name: StoredFRF(r["frf"], provenance=provenance({"variant": name, "overrides": r["overrides"],
+                                                                                    "method": "linearised measured FRF"}))
+                                      for name, r in results.items()})
+    if args.rerun:
+        from rig.viewer import save_frfs
+
+        save_frfs(args.rerun, {name: r["frf"] for name, r in results.items()})
     bode_figure(args.out / "visibility.png",
                 [Curve(f, r["accelerance"], name) for name, r in results.items()],
                 title="assembled, short stinger, one bearing: hub z per load-cell force", ylabel="accelerance (1/kg)")
