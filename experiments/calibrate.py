@@ -90,6 +90,7 @@ class Calibration:
 
     def __exit__(self, *exc):
         assembly.load_calibration = self._original
+        assembly.assembled_statics.cache_clear()  # statics cached under the swapped values
 
     def changed(self):
         assembly.assembled_statics.cache_clear()

@@ -31,7 +31,6 @@ def main() -> int:
         cal.set(("corner", "tierod_stiffness_n_per_m"), 1.7e5)
         cal.changed()
         stiff = hub_additivity(np.linspace(2.0, 60.0, 581)).error
-    rig.assembly.assembled_statics.cache_clear()
     print(f"additivity with stiff steering (tie rod 1.7e5 N/m): max {stiff.max():.1e}, hub z {stiff[2, 2]:.1e}")
     for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):
         ss = rig.linearize(rig.build(config, friction=False, **kw))

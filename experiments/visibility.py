@@ -71,23 +71,24 @@ def apply(cal: Calibration, name: str) -> None:
     cal.changed()
 
 
+def hub_peaks(m, f: np.ndarray):
+    """(FRF, hub z accelerance per load-cell force, its peaks as (Hz, dB, prominence dB))."""
+    frf = measured_frf(m, outputs=["hub:z"], frequency_hz=f)
+    acc = frf.response("hub:z", "loadcell")
+    return frf, acc, [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
+                      for p in find_peaks(f, acc, f_max=60.0, min_prominence_db=0.5)]
+
+
 def study_variant(name: str, f: np.ndarray) -> dict:
     with Calibration() as cal:
         apply(cal, name)
         out: dict = {"overrides": {".".join(p): v for p, v in VARIANTS[name].items()}}
         m = rig.build("assembled", stinger="short", friction=False)
-        frf = measured_frf(m, outputs=["hub:z"], frequency_hz=f)
-        acc = frf.response("hub:z", "loadcell")
-        out["frf"], out["accelerance"] = frf, acc
-        out["peaks"] = [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
-                        for p in find_peaks(f, acc, f_max=60.0, min_prominence_db=0.5)]
+        out["frf"], out["accelerance"], out["peaks"] = hub_peaks(m, f)
         out["modes"] = [(round(float(q.frequency_hz), 2), round(float(q.damping_ratio), 3), float(f"{q.peak_receptance_m_per_n:.3g}"))
                         for q in mode_visibility(m, input="shaker", f_max_hz=60.0)]
         out["first_vertical"] = [round(float(v), 3) for v in first_vertical_mode(linear_modes(m))]
-        stiff = rig.build("assembled", stinger="short", friction=False, spring_rate_n_per_m=1538.0)
-        acc_stiff = measured_frf(stiff, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
-        out["peaks_stiff_spring"] = [(round(p.frequency_hz, 2), round(p.magnitude_db, 1), round(p.prominence_db, 2))
-                                     for p in find_peaks(f, acc_stiff, f_max=60.0, min_prominence_db=0.5)]
+        out["peaks_stiff_spring"] = hub_peaks(rig.build("assembled", stinger="short", friction=False, spring_rate_n_per_m=1538.0), f)[2]
         two = rig.build("assembled", stinger="short", friction=False, bearings=2)
         out["first_vertical_two_bearings"] = [round(float(v), 3) for v in first_vertical_mode(linear_modes(two))]
     in_band = [p for p in out["peaks"] if 10.0 <= p[0] <= 20.0]

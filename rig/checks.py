@@ -13,12 +13,21 @@ import fbs
 from .assembly import build
 from .linear import linear_frf, linearize
 
+def _eigen(m: mujoco.MjModel):
+    """(settled data, linearisation, continuous-time eigenvalues s, eigenvectors V) of the
+    friction-free twin about its settled state."""
+    from .assembly import settled_data
+
+    d = settled_data(m)
+    ss = linearize(m, d)
+    lam, V = np.linalg.eig(ss.A)
+    return d, ss, np.log(lam.astype(complex)) / ss.timestep, V
+
+
 def linear_modes(m: mujoco.MjModel, f_max_hz: float = 70.0) -> list[tuple[float, float, float]]:
     """(natural frequency Hz, damping ratio, bearing share) of each mode of the friction-free
     twin below ``f_max_hz``, ascending; the share is the bearing's part of the mode shape."""
-    ss = linearize(m)
-    lam, V = np.linalg.eig(ss.A)
-    s = np.log(lam.astype(complex)) / ss.timestep
+    _, _, s, V = _eigen(m)
     b = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
     out = []
     for k in range(s.size):
@@ -43,16 +52,11 @@ def mode_visibility(m: mujoco.MjModel, *, input: str, output: str = "hub:z", f_m
     |C v_k||w_k B| / (|Re s_k| T). A mode can sit in band and still not show as a peak when
     this is small next to the FRF's level there (the seed's 10-20 Hz question).
     """
-    from .assembly import settled_data
     from .linear import _input_weights, _output_rows
 
-    d = settled_data(m)
-    ss = linearize(m, d)
+    d, ss, s, V = _eigen(m)
     mujoco.mj_forward(m, d)
-    lam, V = np.linalg.eig(ss.A)
-    W = np.linalg.inv(V)
-    s = np.log(lam.astype(complex)) / ss.timestep
-    b = W @ (ss.B @ _input_weights(m, d, input))
+    b = np.linalg.inv(V) @ (ss.B @ _input_weights(m, d, input))
     rows, M = _output_rows(m, d, output)
     c = (M @ (ss.C[rows] @ V))[0]
     out = []

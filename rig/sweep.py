@@ -336,13 +336,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | os.PathLike, *, executor: str | Ex
     f = spec.frequency_hz
     points = spec.points()
     check = spec.validated(len(points))
-    suspensions: dict[tuple, np.ndarray] = {}  # one decoupling per distinct suspension
-    for p in points:
-        key = tuple(sorted(split_parameters(p)[1].items()))
-        if key not in suspensions:
-            suspensions[key] = suspension_for(f, spec.tire, spec.interface, **dict(key)).H
-    jobs = [Job(i, p, f, suspensions[tuple(sorted(split_parameters(p)[1].items()))], spec.tire, i in check, spec.interface)
-            for i, p in enumerate(points)]
+    keys = [tuple(sorted(split_parameters(p)[1].items())) for p in points]  # each point's suspension
+    suspensions = {key: suspension_for(f, spec.tire, spec.interface, **dict(key)).H for key in dict.fromkeys(keys)}
+    jobs = [Job(i, p, f, suspensions[key], spec.tire, i in check, spec.interface) for i, (p, key) in enumerate(zip(points, keys))]
     status: dict[int, dict] = {}
     todo = []
     for j in jobs:

@@ -171,9 +171,6 @@ def test_substructures_add_up_on_the_full_hub_interface():
     z_only = fbs.couple(YT.select(["hub:z"], ["hub:z"]), YS.select(None, ["hub:z"]).select(["hub:z", "sprung:z"], None), interface=["hub:z"])
     z_err = np.abs(z_only.response("hub:z", "hub:z") - YA.response("hub:z", "hub:z")).max() / np.abs(YA.response("hub:z", "hub:z")).max()
     assert z_err > 10 * err[2, 2]
-    from rig.assembly import assembled_statics
-
-    assembled_statics.cache_clear()
     assert hub_additivity(f).error[2, 2] < 3e-3  # the calibrated car, hub z
 
 
