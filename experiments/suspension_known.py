@@ -9,10 +9,14 @@ Cases (each decouples with `fbs.decouple`, dual, default truncated SVD):
   the spring's analytic vertical model (axial rate, damping, a third of its mass) is decoupled
   first, as in the seed (Figs 106-108);
 * ``overhead_wire``: suspension alone hanging on a wire from a shaker above, vertical-only;
-* ``full_interface``: beyond the seed, the five DOFs the wheel bearing transmits (hub x, y, z,
-  rx, rz; not the spin), measured with the twin's virtual hub sensors and ideal hub actuators,
-  the suspension linearised at the assembled pose with the tire's static force as a dead load
-  at the hub, and the tire alone on the same interface.
+* ``full_interface``: beyond the seed, the suspension hung on the overhead wire and measured on
+  the five DOFs the wheel bearing transmits (hub x, y, z, rx, rz; not the spin) with the twin's
+  virtual hub sensors and ideal hub actuators; the actuators also add what the wire cannot carry
+  of the tire's static wrench (fore-aft and lateral force, moments), so the corner sits in the
+  car's pose. The wire and its shaker are then decoupled from it (`rig.fixtures`, measured on a
+  light probe) and the suspension from the car; the tire alone is on the same interface.
+  Two controls: the suspension on an ideal dead load (no fixture at all), and the overhead
+  wire carrying only the vertical load (the corner off the car's pose by the missing moment).
 
 Vertical-only FRFs are what the rig measures (response per load-cell force); the full-interface
 ones are receptances from the virtual actuators. "Residual peaks" are peaks of the decoupled
@@ -36,6 +40,7 @@ import tire_known
 from tire_known import accelerance
 from fbs.peaks import peak_frequencies
 from rig.checks import HUB_INTERFACE
+from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf
 from rig.linear import measured_hub_z as vertical
 from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
@@ -87,22 +92,36 @@ def decoupled_cases(frequency_hz) -> dict:
     out["decoupled_overhead_wire"] = fbs.decouple(out["assembled_stock"], S_over, interface=["hub:z"])
     hub = list(HUB_INTERFACE)
     YA = rig.linear_frf(rig.build("assembled", excitation="virtual", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
-    YS = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
     YT = rig.linear_frf(rig.build("tire_only", excitation="virtual"), inputs=hub, outputs=hub, frequency_hz=f)
-    out["assembled_full"], out["suspension_full"], out["tire_alone_full"] = YA, YS, YT
-    out["decoupled_full"] = fbs.decouple(YA, YS, interface=hub)
+    out["assembled_full"], out["tire_alone_full"] = YA, YT
+    for label, static_wrench in (("full", "tire"), ("full_wire_only", "support")):
+        S = suspension_on_overhead_wire(f, static_wrench)
+        out[f"suspension_{label}"] = S
+        out[f"decoupled_{label}"] = fbs.decouple(YA, S, interface=hub)
+    YS = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
+    out["suspension_full_dead_load"] = YS
+    out["decoupled_full_dead_load"] = fbs.decouple(YA, YS, interface=hub)
     return out
+
+
+def suspension_on_overhead_wire(frequency_hz, static_wrench: str = "tire") -> fbs.FRF:
+    """The suspension alone on the full hub interface, measured hanging on the overhead wire
+    and with the wire and its shaker decoupled (`rig.fixtures.overhead_wire_frf`)."""
+    m = rig.build("suspension_only", support="overhead_wire", static_wrench=static_wrench, friction=False)
+    hub = list(HUB_INTERFACE)
+    on_wire = rig.linear_frf(m, inputs=hub, outputs=hub, frequency_hz=frequency_hz)
+    return fbs.decouple(on_wire, overhead_wire_frf(m, frequency_hz), interface=list(TRANSLATION_DOFS))
 
 
 def decoupled_tire_peak(frequency_hz) -> tuple[float, float]:
     """(decoupled full-interface tire peak, tire-alone peak on the same interface), Hz: the
-    project's best practice, shared with tests/test_regression.py."""
+    project's best practice (overhead wire, full hub interface), shared with
+    tests/test_regression.py."""
     f = np.asarray(frequency_hz, float)
     hub = list(HUB_INTERFACE)
     YA = rig.linear_frf(rig.build("assembled", excitation="virtual", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
-    YS = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=f)
     YT = rig.linear_frf(rig.build("tire_only", excitation="virtual"), inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f)
-    tire = fbs.decouple(YA, YS, interface=hub)
+    tire = fbs.decouple(YA, suspension_on_overhead_wire(f), interface=hub)
     return top_peak(f, tire.response("hub:z", "hub:z")), top_peak(f, YT.response("hub:z", "hub:z"))
 
 
@@ -126,7 +145,8 @@ def main(argv=None) -> int:
     c = decoupled_cases(f)
     t_alone = c["tire_alone"].response("hub:z", "hub:z")
     z = lambda name: c[name].response("hub:z", "hub:z")
-    full_err = np.abs(z("decoupled_full") - c["tire_alone_full"].response("hub:z", "hub:z"))
+    t_full = c["tire_alone_full"].response("hub:z", "hub:z")
+    full_err = lambda name: float(np.abs(z(name) - t_full).max() / np.abs(t_full).max())
     summary = {
         "tire_alone_peak_hz": top_peak(f, t_alone),
         "decoupled_tire_peak_hz_stock": top_peak(f, z("decoupled_stinger_stock")),
@@ -134,13 +154,18 @@ def main(argv=None) -> int:
         "decoupled_tire_peak_hz_spring_support": top_peak(f, z("decoupled_spring_support")),
         "decoupled_tire_peak_hz_overhead_wire": top_peak(f, z("decoupled_overhead_wire")),
         "decoupled_tire_peak_hz_full_interface": top_peak(f, z("decoupled_full")),
-        "tire_alone_peak_hz_full_interface": top_peak(f, c["tire_alone_full"].response("hub:z", "hub:z")),
-        "full_interface_max_rel_error": float(full_err.max() / np.abs(c["tire_alone_full"].response("hub:z", "hub:z")).max()),
+        "tire_alone_peak_hz_full_interface": top_peak(f, t_full),
+        "full_interface_max_rel_error": full_err("decoupled_full"),
+        "decoupled_tire_peak_hz_full_interface_dead_load": top_peak(f, z("decoupled_full_dead_load")),
+        "full_interface_dead_load_max_rel_error": full_err("decoupled_full_dead_load"),
+        "decoupled_tire_peak_hz_full_interface_wire_only": top_peak(f, z("decoupled_full_wire_only")),
+        "full_interface_wire_only_max_rel_error": full_err("decoupled_full_wire_only"),
         "residual_peaks_10_20_hz_stinger": residual_peaks(f, z("decoupled_stinger_stock"), t_alone),
         "residual_peaks_10_20_hz_stinger_stiff": residual_peaks(f, z("decoupled_stinger_stiff"), t_alone),
         "residual_peaks_10_20_hz_spring_support": residual_peaks(f, z("decoupled_spring_support"), t_alone),
         "residual_peaks_10_20_hz_overhead_wire": residual_peaks(f, z("decoupled_overhead_wire"), t_alone),
-        "residual_peaks_10_20_hz_full_interface": residual_peaks(f, z("decoupled_full"), c["tire_alone_full"].response("hub:z", "hub:z")),
+        "residual_peaks_10_20_hz_full_interface": residual_peaks(f, z("decoupled_full"), t_full),
+        "residual_peaks_10_20_hz_full_interface_wire_only": residual_peaks(f, z("decoupled_full_wire_only"), t_full),
     }
     groups = {name: StoredFRF(frf, provenance=provenance({"case": name, "method": "linearised"})) for name, frf in c.items()}
     write_frfs(args.out / "frfs.h5", groups)
@@ -152,8 +177,9 @@ def main(argv=None) -> int:
                  Curve(f, acc(z("decoupled_overhead_wire")), "decoupled, overhead wire", "-.")],
                 title="Decoupled tire, hub z only (cf. seed Fig 105)", ylabel="accelerance (1/kg)")
     bode_figure(args.out / "decoupled_tire_full_interface.png",
-                [Curve(f, acc(c["tire_alone_full"].response("hub:z", "hub:z")), "tire alone"),
-                 Curve(f, acc(z("decoupled_full")), "decoupled, full hub interface", "--"),
+                [Curve(f, acc(t_full), "tire alone"),
+                 Curve(f, acc(z("decoupled_full")), "decoupled, overhead wire, full hub interface", "--"),
+                 Curve(f, acc(z("decoupled_full_wire_only")), "the same, wire carrying the vertical load only", "-."),
                  Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support, z only", ":")],
                 title="Decoupled tire with the full hub interface", ylabel="accelerance (1/kg)")
     if args.rerun:
@@ -174,10 +200,14 @@ def main(argv=None) -> int:
         ("decoupled tire, overhead wire, z only (Hz)", "not built", round(summary["decoupled_tire_peak_hz_overhead_wire"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_overhead_wire"], tp)),
         ("residue 10-20 Hz, overhead wire (Hz)", "not built", summary["residual_peaks_10_20_hz_overhead_wire"] or "none", ""),
-        ("decoupled tire, full hub interface (Hz)", "not possible", round(summary["decoupled_tire_peak_hz_full_interface"], 2),
+        ("decoupled tire, overhead wire, full hub interface (Hz)", "not possible", round(summary["decoupled_tire_peak_hz_full_interface"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_full_interface"], summary["tire_alone_peak_hz_full_interface"])),
         ("  max |error| / max |tire alone|", "", f"{summary['full_interface_max_rel_error']:.2e}", ""),
         ("residue 10-20 Hz, full hub interface (Hz)", "", summary["residual_peaks_10_20_hz_full_interface"] or "none", ""),
+        ("  control: ideal dead-load support (Hz)", "", round(summary["decoupled_tire_peak_hz_full_interface_dead_load"], 2),
+         f"error {summary['full_interface_dead_load_max_rel_error']:.2e}"),
+        ("  control: wire carries the vertical load only (Hz)", "", round(summary["decoupled_tire_peak_hz_full_interface_wire_only"], 2),
+         f"error {summary['full_interface_wire_only_max_rel_error']:.2e}"),
     ]
     write_report(args.out, "Suspension known: decoupling the tire (seed §5.3.2.1)", rows,
                  notes="Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.")

@@ -8,9 +8,14 @@ in the null directions is amplified by 1e15 and exact data come out 1e-3 wrong.
 Cutoff (documented, relative): singular values ``s_i < rcond * s_max`` are discarded, line by
 line. The default ``DEFAULT_RCOND = 1e-9`` sits six orders above double round-off (~1e-15 after
 a few products) and below the spread of physical singular values of well-scaled interfaces.
-Mixing translations (m) and rotations (rad) can spread physical singular values further; scale
-such DOFs to comparable units or pass a smaller ``rcond``. ``rank=r`` instead keeps exactly the
-``r`` largest singular values on every line (Otte's SVD truncation, Eq 87-89).
+Before the SVD each line is equilibrated (`equilibrate`: rows and columns scaled to unit
+max-norm), so the cutoff does not depend on units: mixing translations (m/N) and rotations
+(rad/N m) spreads an interface matrix's raw singular values by 1e7 or more, and an unscaled
+1e-9 cutoff then discards a physical direction (on the twin's five-DOF hub interface it did, on
+some lines, and the decoupled tire came out 4.7e-2 wrong). The pseudo-inverse returned is
+``D_r (D_l A D_r)^+ D_l``; when nothing is truncated it is the exact inverse. ``rank=r``
+instead keeps exactly the ``r`` largest singular values on every line (Otte's SVD truncation,
+Eq 87-89).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import numpy as np
 
 from .errors import FBSError
 
-__all__ = ["DEFAULT_RCOND", "Diagnostics", "truncated_pinv", "solve_interface"]
+__all__ = ["DEFAULT_RCOND", "Diagnostics", "equilibrate", "truncated_pinv", "solve_interface"]
 
 DEFAULT_RCOND = 1e-9
 
@@ -33,7 +38,7 @@ class Diagnostics:
     Attributes
     ----------
     singular_values : (n_freq, k) float
-        Singular values of the interface matrix, descending.
+        Singular values of the equilibrated interface matrix (see `equilibrate`), descending.
     rank : (n_freq,) int
         Number of singular values retained by the truncation.
     condition_number : (n_freq,) float
@@ -56,6 +61,24 @@ def _check_truncation(rcond: float | None, rank: int | None) -> None:
         raise FBSError(f"rank must be a positive integer; got {rank!r}")
 
 
+def equilibrate(A: np.ndarray, iterations: int = 6) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Row and column scalings ``d_l, d_r > 0`` per line with ``D_l A D_r`` of unit max-norm
+    rows and columns (Ruiz's iteration). Returns ``(D_l A D_r, d_l, d_r)``; all-zero rows and
+    columns keep scale 1. Scaling a DOF's unit scales its row and column, which this undoes."""
+    A = np.asarray(A)
+    d_l = np.ones(A.shape[:-1])
+    d_r = np.ones(A.shape[:-2] + A.shape[-1:])
+    S = A
+    for _ in range(iterations):
+        r = np.sqrt(np.abs(S).max(axis=-1))
+        c = np.sqrt(np.abs(S).max(axis=-2))
+        r = np.where(r > 0, r, 1.0)
+        c = np.where(c > 0, c, 1.0)
+        d_l, d_r = d_l / r, d_r / c
+        S = A * d_l[..., :, None] * d_r[..., None, :]
+    return S, d_l, d_r
+
+
 def truncated_pinv(
     A: np.ndarray, *, rcond: float = DEFAULT_RCOND, rank: int | None = None
 ) -> tuple[np.ndarray, Diagnostics]:
@@ -75,11 +98,12 @@ def truncated_pinv(
     diagnostics : Diagnostics
     """
     _check_truncation(rcond, rank)
-    U, s, Vh = np.linalg.svd(A, full_matrices=False)
+    S, d_l, d_r = equilibrate(A)
+    U, s, Vh = np.linalg.svd(S, full_matrices=False)
     keep = _keep_mask(s, rcond, rank)
     inv_s = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
     pinv = np.einsum("kji,kj,klj->kil", Vh.conj(), inv_s, U.conj(), optimize=True)
-    return pinv, _diagnostics(s, keep, rcond)
+    return d_r[:, :, None] * pinv * d_l[:, None, :], _diagnostics(s, keep, rcond)
 
 
 def _keep_mask(s: np.ndarray, rcond: float | None, rank: int | None) -> np.ndarray:
@@ -120,13 +144,14 @@ def solve_interface(
         x = np.linalg.solve(G, rhs)
         info = None
         if diagnostics:
-            s = np.linalg.svd(G, compute_uv=False)
+            s = np.linalg.svd(equilibrate(G)[0], compute_uv=False)
             info = _diagnostics(s, np.ones(s.shape, dtype=bool), None)
         return x, info
-    U, s, Vh = np.linalg.svd(G, full_matrices=False)
+    S, d_l, d_r = equilibrate(G)
+    U, s, Vh = np.linalg.svd(S, full_matrices=False)
     keep = _keep_mask(s, rcond, rank)
     inv_s = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-    # x = V diag(inv_s) U^H rhs, evaluated right to left so no (n x m) pinv is formed.
-    y = np.matmul(np.swapaxes(U.conj(), -1, -2), rhs) * inv_s[:, :, None]
-    x = np.matmul(np.swapaxes(Vh.conj(), -1, -2), y)
+    # x = D_r V diag(inv_s) U^H D_l rhs, right to left so no (n x m) pinv is formed.
+    y = np.matmul(np.swapaxes(U.conj(), -1, -2), d_l[:, :, None] * rhs) * inv_s[:, :, None]
+    x = d_r[:, :, None] * np.matmul(np.swapaxes(Vh.conj(), -1, -2), y)
     return x, (_diagnostics(s, keep, rcond) if diagnostics else None)

@@ -122,6 +122,7 @@ _CONFIGS: dict[str, tuple[str, dict[str, Option]]] = {
     }),
     "suspension_only": ("corner without its wheel (Figs 95, 106; overhead wire)", {
         "support": Option("stinger", ("stinger", "spring", "overhead_wire", "dead_load"), help="what carries the tire's static load at the hub"),
+        "static_wrench": Option("support", ("support", "tire"), help="'tire': ideal hub actuators add what the support cannot carry of the tire's static wrench (fore-aft and lateral force, moments), so the corner sits in the car's pose"),
         "stinger": _STINGER,
         **_SUSPENSION,
     }),
@@ -431,11 +432,13 @@ def _add_stinger(spec: mujoco.MjSpec, kind: str, target_body: str, target_point)
                      damping=c_lat, springlength=(1.0, 1.0), rgba=(0, 0, 0, 0))
 
 
-def _add_wire(spec: mujoco.MjSpec, target_site: str, *, from_above: bool) -> None:
+def _add_wire(spec: mujoco.MjSpec, target_site: str, *, from_above: bool, target=WHEEL_CENTRE) -> None:
+    """The wire from a shaker straight below the road (or above, at ``SHAKER_ABOVE_HUB_M``) to
+    ``target_site``; ``target`` is the point the shaker is placed under or over (m, world)."""
     wire = _spec("fixtures/wire.xml")
     ea = float(_custom(wire, "wire_ea_n")[0])
     c = float(_custom(wire, "wire_damping_n_s_per_m")[0])
-    target = np.array(WHEEL_CENTRE)
+    target = np.asarray(target, float)
     drive = target + np.array([0, 0, SHAKER_ABOVE_HUB_M]) if from_above else np.array([0, 0, -SHAKER_BELOW_ROAD_M])
     _add_shaker(spec, drive, down=from_above)
     length = float(np.linalg.norm(target - drive))
@@ -476,24 +479,65 @@ def _add_spring_support(spec: mujoco.MjSpec) -> None:
 DOF_AXES = ("x", "y", "z", "rx", "ry", "rz")
 
 
+#: Offset along the axle of the second point of a dead load (see `_add_dead_load`).
+DEAD_LOAD_AXLE_ARM_M = 0.02
+
+
+def _dead_actuator(spec: mujoco.MjSpec, name: str, site: str, k: int) -> None:
+    a = spec.add_actuator()
+    a.name = name
+    a.trntype = mujoco.mjtTrn.mjTRN_SITE
+    a.target = site
+    a.refsite = "corner_frame"  # a dead load keeps its direction
+    gear = [0.0] * 6
+    gear[k] = 1.0
+    a.gear = gear
+    a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    a.gainprm[0] = 0.0
+    a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    a.biasprm[:3] = [0.0, 0.0, 0.0]
+    a.ctrllimited = False
+
+
 def _add_dead_load(spec: mujoco.MjSpec, site: str) -> None:
-    """A constant wrench at ``site`` in corner-frame axes: six actuators with gain 0 and an
-    affine bias, so it is part of the model and settle and linearisation see it without any
-    control input. build() sets its components (the tire's static wrench on the hub)."""
+    """A constant wrench at ``site`` in corner-frame axes, with gain-0, affine-bias actuators, so
+    it is part of the model and settle and linearisation see it without any control input.
+    build() sets its components (the static wrench between tire and upright).
+
+    The moment perpendicular to the axle (the site's y axis) is applied as a force at a second
+    point on the axle, ``DEAD_LOAD_AXLE_ARM_M`` out, and its opposite at the site: a couple of
+    fixed forces on the axle line. When the axle tilts, that moment stays perpendicular to it
+    and does not turn with the wheel's spin, as the reaction of a wheel bearing does; a fixed
+    moment would not, and its component along the tilted axle would be a spurious spin torque
+    (|M| per radian of tilt: 0.045 N m/rad with the car's camber moment), which broke the
+    additivity of tire and suspension."""
     for k, axis in enumerate(DOF_AXES):
-        a = spec.add_actuator()
-        a.name = f"dead_load:{axis}"
-        a.trntype = mujoco.mjtTrn.mjTRN_SITE
-        a.target = site
-        a.refsite = "corner_frame"  # a dead load keeps its direction
-        gear = [0.0] * 6
-        gear[k] = 1.0
-        a.gear = gear
-        a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-        a.gainprm[0] = 0.0
-        a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        a.biasprm[:3] = [0.0, 0.0, 0.0]
-        a.ctrllimited = False
+        _dead_actuator(spec, f"dead_load:{axis}", site, k)
+    s = spec.site(site)
+    axle = np.zeros(9)
+    mujoco.mju_quat2Mat(axle, np.asarray(s.quat, float))
+    arm = s.parent.add_site()
+    arm.name = f"{site.split('/')[-1]}_dead_load_arm"
+    arm.pos = list(np.asarray(s.pos, float) + DEAD_LOAD_AXLE_ARM_M * axle.reshape(3, 3)[:, 1])
+    arm.group = 4
+    for k, axis in enumerate("xyz"):
+        _dead_actuator(spec, f"dead_load:arm_{axis}", arm.name, k)
+
+
+def _set_dead_load(m: mujoco.MjModel, wrench, axle=None) -> None:
+    """Set a dead load's actuators to ``wrench`` (force, moment about its site; corner frame).
+    With ``axle`` (unit, corner frame), the moment's part perpendicular to it is the couple of
+    the arm force F at the axle point and -F at the site: arm x F = M_perp."""
+    force, moment = np.asarray(wrench[:3], float), np.asarray(wrench[3:], float)
+    couple = np.zeros(3)
+    if axle is not None:
+        a = np.asarray(axle, float) / np.linalg.norm(axle)
+        perpendicular = moment - (moment @ a) * a
+        couple = np.cross(perpendicular, a) / DEAD_LOAD_AXLE_ARM_M
+        moment = moment - perpendicular
+    values = {**dict(zip(DOF_AXES, [*(force - couple), *moment])), **{f"arm_{k}": v for k, v in zip("xyz", couple)}}
+    for name, value in values.items():
+        m.actuator_biasprm[_id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"dead_load:{name}"), 0] = value
 
 
 def _add_hub_actuators(spec: mujoco.MjSpec, site: str) -> None:
@@ -538,8 +582,10 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
             _add_spring_support(spec)
             _add_wire(spec, "corner/hub", from_above=False)
         elif support == "overhead_wire":
-            _add_wire(spec, "corner/hub", from_above=True)
-        else:
+            # Hung plumb over the hub's place in the car: a slanted wire would pull it fore-aft.
+            statics = assembled_statics("stock", options["spring_rate_n_per_m"], options["damper"])
+            _add_wire(spec, "corner/hub", from_above=True, target=statics.wheel_centre)
+        if support == "dead_load" or options["static_wrench"] == "tire":
             _add_dead_load(spec, "corner/hub")
     elif config == "bare":
         target = _site_pos(spec, "plate_drive")
@@ -833,6 +879,7 @@ class AssembledStatics:
     hub_wrench: tuple  # what the upright applies to the wheel assembly at the hub centre
     axle_axis: tuple = (0.0, 1.0, 0.0)  # the wheel's spin axis (world), settled
     wheel_pose: tuple = ()  # the wheel body's settled position and quaternion (7,), world
+    wheel_centre: tuple = tuple(float(v) for v in (0.0, 0.0, 0.0885))  # settled, world (m)
 
 
 @lru_cache(maxsize=16)
@@ -851,7 +898,7 @@ def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, 
     axle = d.xmat[wheel].reshape(3, 3)[:, 1]
     pose = np.concatenate([d.xpos[wheel], d.xquat[wheel]])
     return AssembledStatics(tire_force(m, d), float(m.tendon_lengthspring[t, 0]), tuple(hub_wrench), tuple(map(float, axle)),
-                            tuple(map(float, pose)))
+                            tuple(map(float, pose)), tuple(map(float, centre)))
 
 
 WHEEL_ASSEMBLY_MASS_KG = 0.410  # wheel 0.408 + two 1 g foam nodes (tire_*.xml)
@@ -894,6 +941,7 @@ def _preload_targets(config: str, options: dict) -> dict:
             force = force - (force @ rolling) * rolling
             moment = moment - (moment @ a) * a
             t["dead_load"] = [*map(float, force), *map(float, moment)]
+            t["dead_load_axle"] = [*map(float, a)]
         else:
             t["dead_load"] = [0.0, 0.0, -float(load), 0.0, 0.0, 0.0]
     elif config == "suspension_only":
@@ -902,10 +950,14 @@ def _preload_targets(config: str, options: dict) -> dict:
         support = options["support"]
         if support == "spring":
             t["wire"] = WIRE_PRETENSION_N  # the wire only excites
-        if support == "dead_load":
-            # The wheel assembly's static wrench on the upright, exactly as in the car.
+        if support == "dead_load" or options["static_wrench"] == "tire":
+            # The wheel assembly's static wrench on the upright, exactly as in the car (with a
+            # support, less the vertical force, which the support carries).
             t["dead_load"] = [-w for w in statics.hub_wrench]
-        else:
+            t["dead_load_axle"] = list(statics.axle_axis)
+            if support != "dead_load":
+                t["dead_load"][2] = 0.0
+        if support != "dead_load":
             # The support holds the hub where the tire did; it carries the suspension's weight.
             t["plate"], t["plate_knob"] = 0.0, {"stinger": "armature", "overhead_wire": "wire_slack", "spring": "spring"}[support]
     return t
@@ -929,8 +981,7 @@ def _initial_preloads(m: mujoco.MjModel, targets: dict) -> None:
         t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
         m.tendon_lengthspring[t, :] = targets["coilover"]
     if "dead_load" in targets:
-        for axis, value in zip(DOF_AXES, targets["dead_load"]):
-            m.actuator_biasprm[_id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"dead_load:{axis}"), 0] = value
+        _set_dead_load(m, targets["dead_load"], targets.get("dead_load_axle"))
     a = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
     if a >= 0:
         # The armature's flexure carries its own weight at the design position.

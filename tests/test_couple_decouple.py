@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import fbs
 from fbs.analytic import FULL_SCALE, SMALL_SCALE
+from fbs.linalg import equilibrate
 from systems import random_pair, rel_error
 
 TOL = 1e-10
@@ -74,7 +75,8 @@ def test_diagnostics_report_condition_number_per_line():
     A, B, C, iface = random_pair(6, 3, 2, 3)
     _, info = fbs.couple(A, B, interface=iface, return_diagnostics=True)
     G = A.select(iface, iface).H + B.select(iface, iface).H
-    np.testing.assert_allclose(info.condition_number, np.linalg.cond(G), rtol=1e-8)
+    # The conditioning of the problem actually solved: the equilibrated interface matrix.
+    np.testing.assert_allclose(info.condition_number, np.linalg.cond(equilibrate(G)[0]), rtol=1e-8)
     assert np.all(info.rank == 2)
     _, lu_info = fbs.couple(A, B, interface=iface, rcond=None, return_diagnostics=True)
     assert lu_info.rcond is None
@@ -193,3 +195,24 @@ def test_couple_error_messages():
     with pytest.raises(fbs.FBSError) as info:
         fbs.couple(T, S, interface=["hub:z"], rcond=2.0)
     assert str(info.value) == "rcond must lie in [0, 1); got 2.0"
+
+
+def _rescaled(frf: fbs.FRF, label: str, factor: float) -> fbs.FRF:
+    """The same FRF with one DOF in other units: its output rows and input columns times factor."""
+    H = frf.H.copy()
+    if label in frf.outputs:
+        H[:, frf.outputs.index(label), :] *= factor
+    if label in frf.inputs:
+        H[:, :, frf.inputs.index(label)] *= factor
+    return frf.replace(H=H)
+
+
+@pytest.mark.parametrize("method", ("dual", "primal", "hybrid"))
+def test_default_truncation_does_not_depend_on_units(method):
+    # One interface DOF in units 1e5 apart (like rad/N m beside m/N on a hub) spreads the raw
+    # interface matrix's singular values by 1e10: an unscaled 1e-9 cutoff would drop a physical
+    # direction. The result must still be exact, and the rescaled DOF's entries scale back.
+    A, B, C, iface = random_pair(8, 4, 3, 5)
+    dof = iface[0]
+    got = fbs.decouple(_rescaled(C, dof, 1e5), _rescaled(B, dof, 1e5), interface=iface, method=method)
+    assert rel_error(_rescaled(got, dof, 1e-5), A) < 1e-8

@@ -1,0 +1,117 @@
+"""FRFs of the test fixtures themselves, as a known subsystem to decouple.
+
+The overhead wire (suspension alone hung from a shaker above, the seed's proposed fixture) adds
+the wire and the shaker armature to the suspension it carries. To remove them with FBS their
+own receptance at the hub is needed, on the hub's translations: the wire ends at the hub
+centre, so it transmits no moment there. It is measured on the twin itself (same wire, same
+armature, same tension, same integrator), by hanging a light probe on the wire where the hub
+sat and decoupling the probe's own mass:
+
+    probe on the wire = wire fixture (+) probe mass   =>   wire fixture = probe (-) probe mass.
+
+The linearised wire is an axial spring (E A / L in series with the armature on its flexure)
+and, through its tension T, a lateral pendulum spring T / L; both come out of MuJoCo's own
+tendon model here rather than from a formula.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+import fbs
+
+from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, _id, _settle, _spec, _tendon_force
+from .linear import linear_frf
+
+__all__ = ["PROBE_MASS_KG", "TRANSLATION_DOFS", "overhead_wire_frf"]
+
+#: The probe is light next to the suspension (about 2 kg) so that the fixture dominates the
+#: probe's FRF; its mass is decoupled exactly, so its value does not matter otherwise.
+PROBE_MASS_KG = 0.010
+TRANSLATION_DOFS = ("hub:x", "hub:y", "hub:z")
+
+
+def _probe_spec(position, *, gravity: bool) -> mujoco.MjSpec:
+    """The rig's options and frame with a point probe (x, y, z slides) at ``position``."""
+    spec = _spec("rig.xml")
+    spec.delete(spec.sensor("q:bearing"))
+    spec.delete(spec.joint("bearing"))  # the mounting plate stays put
+    if not gravity:
+        spec.option.gravity = [0.0, 0.0, 0.0]
+    probe = spec.worldbody.add_body()
+    probe.name = "probe"
+    probe.pos = [float(v) for v in position]
+    probe.mass = PROBE_MASS_KG
+    probe.inertia = [1e-7, 1e-7, 1e-7]
+    probe.explicitinertial = True
+    for axis in ("x", "y", "z"):
+        j = probe.add_joint()
+        j.name = f"probe_{axis}"
+        j.type = mujoco.mjtJoint.mjJNT_SLIDE
+        j.axis = {"x": [1, 0, 0], "y": [0, 1, 0], "z": [0, 0, 1]}[axis]
+    site = probe.add_site()
+    site.name = "hub"
+    s = spec.add_sensor()
+    s.name = "pos:hub"
+    s.type = mujoco.mjtSensor.mjSENS_FRAMEPOS
+    s.objtype = mujoco.mjtObj.mjOBJ_SITE
+    s.objname = "hub"
+    _add_hub_actuators(spec, "hub")  # its moments act on nothing: the probe cannot turn
+    return spec
+
+
+def _compile_with_key(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    key = spec.add_key()
+    key.name = "settled"
+    key.qpos = [0.0] * spec.compile().nq
+    return spec.compile()
+
+
+def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
+    """Receptance (m/N) of the overhead wire and shaker at the hub point, on ``hub:x, y, z``.
+
+    ``suspension`` is a built ``suspension_only`` model with ``support="overhead_wire"``; the
+    probe hangs where its settled hub is, on a wire with the same slack length and tension.
+    """
+    from .assembly import settled_data
+
+    wire = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    hub = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_SITE, "corner/hub")
+    armature = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+    if min(wire, hub, armature) < 0:
+        raise ValueError("overhead_wire_frf needs a suspension_only model with support='overhead_wire'")
+    ds = settled_data(suspension)
+    p_hub = ds.site_xpos[hub].copy()
+    p_drive = ds.site_xpos[mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_SITE, "shaker/drive")].copy()
+    tension = -_tendon_force(suspension, ds, wire)  # N, pulling the hub towards the drive
+    u = (p_drive - p_hub) / np.linalg.norm(p_drive - p_hub)
+
+    spec = _probe_spec(p_hub, gravity=True)
+    _add_dead_load(spec, "hub")
+    # The shaker where the suspension's was: its armature's rest position, SHAKER_ABOVE_HUB_M up.
+    rest = suspension.body_pos[suspension.jnt_bodyid[armature]]
+    _add_wire(spec, "hub", from_above=True, target=rest - np.array([0.0, 0.0, SHAKER_ABOVE_HUB_M]))
+    m = _compile_with_key(spec)
+    t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    m.tendon_lengthspring[t] = suspension.tendon_lengthspring[wire]
+    a = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+    m.qpos_spring[m.jnt_qposadr[a]] = suspension.qpos_spring[suspension.jnt_qposadr[armature]]
+    # The dead load holds the probe where the wire held the hub: minus the wire's pull and the
+    # probe's weight.
+    load = -tension * u + np.array([0.0, 0.0, PROBE_MASS_KG * GRAVITY])
+    for axis, value in zip("xyz", load):
+        m.actuator_biasprm[_id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"dead_load:{axis}"), 0] = value
+    m.key_qpos[0] = m.qpos0
+    d = _settle(m)
+    m.key_qpos[0] = d.qpos
+    moved = np.abs(d.site_xpos[_id(m, mujoco.mjtObj.mjOBJ_SITE, "hub")] - p_hub).max()
+    if moved > 1e-6:  # the same wire, tension and armature put the probe where the hub was
+        raise RuntimeError(f"the probe settled {moved:.3g} m away from the suspension's hub")
+
+    free = _compile_with_key(_probe_spec(p_hub, gravity=False))
+    dofs = list(TRANSLATION_DOFS)
+    f = np.asarray(frequency_hz, float)
+    on_wire = linear_frf(m, inputs=dofs, outputs=dofs, frequency_hz=f)
+    probe = linear_frf(free, inputs=dofs, outputs=dofs, frequency_hz=f)
+    return fbs.decouple(on_wire, probe, interface=dofs)

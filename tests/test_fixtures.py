@@ -1,0 +1,53 @@
+"""The overhead-wire fixture as a known subsystem (rig.fixtures): its FRF is the wire's springs,
+and decoupling it from the suspension hung on it gives the suspension on an ideal support."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+import fbs
+import rig
+from rig.assembly import _tendon_force
+from rig.checks import HUB_INTERFACE
+from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf
+
+F_HZ = np.linspace(2.0, 60.0, 59)
+
+
+@pytest.fixture(scope="module")
+def hung():
+    return rig.build("suspension_only", support="overhead_wire", static_wrench="tire", friction=False)
+
+
+def test_overhead_wire_frf_is_the_wire_in_series_with_the_armature_and_its_pendulum_stiffness(hung):
+    W = overhead_wire_frf(hung, F_HZ)
+    Z = np.linalg.inv(W.H[0])  # dynamic stiffness at 2 Hz, N/m
+    d = rig.settled_data(hung)
+    wire = mujoco.mj_name2id(hung, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    tension, length = -_tendon_force(hung, d, wire), d.ten_length[wire]
+    arm = mujoco.mj_name2id(hung, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+    k_arm = hung.jnt_stiffness[arm] - (2 * math.pi * F_HZ[0]) ** 2 * hung.body_mass[hung.jnt_bodyid[arm]]
+    axial = 1.0 / (1.0 / hung.tendon_stiffness[wire] + 1.0 / k_arm)
+    assert tension > 10.0  # it carries the suspension
+    assert Z[0, 0].real == pytest.approx(tension / length, rel=1e-2)  # a pendulum, T / L
+    assert Z[1, 1].real == pytest.approx(tension / length, rel=1e-2)
+    assert Z[2, 2].real == pytest.approx(axial, rel=1e-2)
+
+
+def test_decoupling_the_wire_gives_the_suspension_on_an_ideal_support(hung):
+    hub = list(HUB_INTERFACE)
+    on_wire = rig.linear_frf(hung, inputs=hub, outputs=hub, frequency_hz=F_HZ)
+    alone = fbs.decouple(on_wire, overhead_wire_frf(hung, F_HZ), interface=list(TRANSLATION_DOFS))
+    ideal = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=F_HZ)
+    err = np.abs(alone.H - ideal.H).max(axis=0) / np.abs(ideal.H).max(axis=0)
+    assert err.max() < 1e-6  # measured 1.5e-9
+    # The wire itself is far from negligible: without decoupling it the error is large.
+    raw = np.abs(on_wire.H - ideal.H).max(axis=0) / np.abs(ideal.H).max(axis=0)
+    assert raw.max() > 1e-2
+
+
+def test_overhead_wire_frf_refuses_another_configuration():
+    with pytest.raises(ValueError, match="overhead_wire"):
+        overhead_wire_frf(rig.build("suspension_only", support="dead_load", friction=False), F_HZ)
