@@ -1,6 +1,6 @@
 """Checks of the MuJoCo twin against itself, printed (issue 3): substructure additivity on the
 full hub interface, linearised modes of the assembled car, shaker-driven and frictional stepped
-sines, and the press test.
+sines, the reduced twin against the two-mass quarter car, and the press test.
 
     python experiments/model_checks.py
 """
@@ -14,7 +14,8 @@ import numpy as np
 
 import rig
 from rig.checks import HUB_INTERFACE as HUB
-from rig.checks import hub_additivity
+from rig.checks import hub_additivity, reduced_quarter_car
+from fbs.peaks import find_peaks
 from rig.press import eq141_force_n, press_test
 
 
@@ -69,6 +70,15 @@ def main() -> int:
             runs[cycles] = stepped_sine(m, exc, input="shaker", outputs=["unsprung:z", "sprung:z"], quantity="accelerance").H
         print(f"frictional stepped sine, shaker {level} N, max |H / H(90 settle cycles) - 1| over 5-55 Hz: "
               + ", ".join(f"{c} cycles {np.abs(runs[c] / runs[90] - 1).max():.1e}" for c in (2, 10, 30)))
+    f = np.arange(1.0, 70.0, 0.05)
+    r = reduced_quarter_car(f)
+    acc = lambda frf: -(2 * np.pi * f) ** 2 * frf.H[:, 0, 0]
+    pt, pm = (max(find_peaks(f, acc(x)), key=lambda p: p.magnitude_db) for x in (r.twin, r.two_dof))
+    e = np.abs(r.twin.H - r.two_dof.H)[:, 0, 0] / np.abs(r.two_dof.H[:, 0, 0])
+    print(f"reduced twin (rigid arms, steering and spin locked) vs two-mass model from its parts: hop peak "
+          f"{pt.frequency_hz:.2f} vs {pm.frequency_hz:.2f} Hz ({100 * (pt.frequency_hz / pm.frequency_hz - 1):+.2f} %), "
+          f"{pt.magnitude_db - pm.magnitude_db:+.2f} dB; receptance max rel. error {e[f < 29].max():.1e} below 29 Hz, "
+          f"{e.max():.1e} to 70 Hz; parameters " + ", ".join(f"{k} {v:.4g}" for k, v in r.parameters.items()))
     force, deflection = press_test("stock")
     print("press test: max |F / Eq141 - 1| =", f"{np.max(np.abs(force / eq141_force_n(deflection) - 1)):.4f}",
           "over", f"{force[0]:.1f}-{force[-1]:.1f} N")

@@ -89,6 +89,7 @@ _SUSPENSION = {
     "damper": Option("emptied", ("emptied", "normal"), help="shock damper emptied (as tested, §5.3.1) or normal"),
     "bearings": Option(1, (1, 2), help="linear ball bearings on the plate: 1 (mu 0.013) or 2 (mu 0.057)"),
     "friction": Option(True, (True, False), help="Coulomb bearing friction; False gives the friction-free linear twin"),
+    "reduction": Option("none", ("none", "rigid_arms", "quarter_car"), help="'rigid_arms': the arms' bend and twist joints removed; 'quarter_car': also the steering and the wheel's spin locked, leaving the two-mass model's motions (issue 3's reduced model)"),
 }
 _STINGER = Option("long", ("long", "short", "plastic"), help="stinger: long steel (original), short steel, plastic")
 #: Tire design variants (issue 6 sweeps): factors on the chosen tire's parameters.
@@ -232,6 +233,9 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     # values in models/calibration.json).
     for name, p in calib["arm_joints"].items():
         j = corner.joint(name)
+        if options["reduction"] != "none":  # each arm one rigid body: its parts welded together
+            corner.delete(j)
+            continue
         j.stiffness = [float(p["stiffness_n_m_per_rad"]), 0.0, 0.0]
         j.damping = [float(p["damping_n_m_s_per_rad"]), 0.0, 0.0]
     joints = calib.get("corner", {})
@@ -241,6 +245,8 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
                 corner.tendon(f"ubj_{a}{t}").stiffness = [0.5 * joints["ubj_stiffness_n_per_m"], 0.0, 0.0]
     if "tierod_stiffness_n_per_m" in joints:
         corner.tendon("tierod").stiffness = [joints["tierod_stiffness_n_per_m"], 0.0, 0.0]
+    if options["reduction"] == "quarter_car":
+        corner.delete(corner.joint("kingpin"))  # steering locked: the tie rod has nothing to do
     coil = corner.tendon("coilover")
     coil.stiffness = [options["spring_rate_n_per_m"], 0.0, 0.0]
     # Damping at the shock: "normal" reproduces the seed's c_s = 17.6 N s/m at the wheel
@@ -319,8 +325,9 @@ TIRE_SIDES = ("left", "right")
 TIRE_ANCHOR_M = 1.0e4
 
 
-def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales: dict | None = None) -> None:
-    """Attach the wheel (spin hinge on the upright, or free) and its tendons to the road plate.
+def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales: dict | None = None, lock_spin: bool = False) -> None:
+    """Attach the wheel (spin hinge on the upright, welded with ``lock_spin``, or free) and its
+    tendons to the road plate.
 
     ``scales`` holds the tire-variant factors (`TIRE_SCALE_OPTIONS`, default 1)."""
     tire = _spec(f"tire_{variant}.xml")
@@ -348,6 +355,8 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
     wheel = _attach(parent, tire, "wheel", "tire/")
     if free:
         wheel.add_freejoint().name = "tire/free"
+    elif lock_spin:
+        pass  # welded to the upright
     else:
         j = wheel.add_joint()
         j.name = "tire/spin"
@@ -560,7 +569,8 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     if config in ("assembled", "suspension_only"):
         _add_corner(spec, options, calib)
     if config == "assembled":
-        _add_tire(spec, options["tire"], free=False, calib=calib, scales=options)
+        _add_tire(spec, options["tire"], free=False, calib=calib, scales=options,
+                  lock_spin=options["reduction"] == "quarter_car")
         if options["excitation"] == "stinger":
             _add_stinger(spec, options["stinger"], "tire/wheel", AXLE_END)
         elif options["excitation"] == "wire":

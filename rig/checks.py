@@ -103,3 +103,126 @@ def hub_additivity(frequency_hz, tire: str = "stock") -> Additivity:
     YS = linear_frf(S, inputs=hub, outputs=outs, frequency_hz=frequency_hz)
     coupled = fbs.couple(YT, YS, interface=hub).select(YA.outputs, YA.inputs)
     return Additivity(YA, YT, YS, coupled)
+
+
+# ----------------------------------------------------------------------------- reduced model
+@dataclass(frozen=True)
+class QuarterCarReduction:
+    """The reduced twin (rigid arms, normal damper, linearised tire, no bearing terms) and the
+    two-mass quarter car whose parameters are read off the twin's parts (Table 4's model)."""
+
+    twin: fbs.FRF  # hub z / hub z receptance of the reduced twin
+    two_dof: fbs.FRF  # the closed-form two-mass receptance with the parameters below
+    parameters: dict  # masses (kg), wheel rate and damping (N/m, N s/m), tire (N/m, N s/m, kg)
+
+
+def _stiffness(m: mujoco.MjModel, d: mujoco.MjData, eps: float = 1e-7) -> np.ndarray:
+    """Tangent stiffness K = -d(qfrc_passive + qfrc_actuator - qfrc_bias)/dq at rest (nv x nv)."""
+    K = np.zeros((m.nv, m.nv))
+    work = mujoco.MjData(m)
+
+    def force(q):
+        work.qpos[:], work.qvel[:], work.act[:] = q, 0.0, d.act
+        mujoco.mj_forward(m, work)
+        return work.qfrc_passive + work.qfrc_actuator - work.qfrc_bias
+
+    for k in range(m.nv):
+        dq = np.zeros(m.nv)
+        dq[k] = eps
+        plus, minus = d.qpos.copy(), d.qpos.copy()
+        mujoco.mj_integratePos(m, plus, dq, 1.0)
+        mujoco.mj_integratePos(m, minus, -dq, 1.0)
+        K[:, k] = -(force(plus) - force(minus)) / (2 * eps)
+    return K
+
+
+def _damping(m: mujoco.MjModel, d: mujoco.MjData, eps: float = 1e-6) -> np.ndarray:
+    """Passive damping C = -d(qfrc_passive)/dqvel at the state ``d`` (joints and tendons)."""
+    work = mujoco.MjData(m)
+    C = np.zeros((m.nv, m.nv))
+    for k in range(m.nv):
+        out = []
+        for sign in (1.0, -1.0):
+            work.qpos[:], work.act[:], work.qvel[:] = d.qpos, d.act, 0.0
+            work.qvel[k] = sign * eps
+            mujoco.mj_forward(m, work)
+            out.append(work.qfrc_passive.copy())
+        C[:, k] = -(out[0] - out[1]) / (2 * eps)
+    return C
+
+
+def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
+    """The seed's two-mass model as a limit of the twin (issue 3: the reduced-model check).
+
+    The twin: ``assembled`` with ``reduction="quarter_car"`` (rigid arms, steering and wheel
+    spin locked) and the normal damper, friction-free, its bearing terms removed, linearised (the foam tire is linear about its static point). The two-mass
+    model's parameters come from the twin's parts, not from its FRF: the linkage's static shape
+    under a hub force with the plate held (a Rayleigh reduction) gives the wheel rate, the
+    suspension damping at the wheel and the unsprung mass with its coupling to the sprung one;
+    the tire is its static tangent in parallel with its Maxwell branch (spring, damper and the
+    1 g foam nodes).
+    """
+    from .assembly import _id, _tendon_ids, settled_data
+
+    f = np.asarray(frequency_hz, float)
+    m = build("assembled", excitation="virtual", reduction="quarter_car", damper="normal", friction=False)
+    bearing = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
+    m.jnt_stiffness[bearing] = 0.0
+    m.dof_damping[m.jnt_dofadr[bearing]] = 0.0
+    d = settled_data(m)
+    twin = linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, data=d)
+
+    # The car without its tire's road forces: the tire's tendons and nodes set aside.
+    tire_dofs = [m.jnt_dofadr[_id(m, mujoco.mjtObj.mjOBJ_JOINT, f"tire/foam_{s}")] for s in ("left", "right")]
+    # The tire's vertical path is the two-mass model's tire; the tread's fore-aft and lateral
+    # springs stay with the linkage (with the spin locked they restrain the hub's fore-aft
+    # motion, which the anti-dive geometry ties to its vertical travel).
+    tire_tendons = _tendon_ids(m, "tire/static_") + _tendon_ids(m, "tire/maxwell_")
+    bare = m.__copy__()
+    bare.tendon_stiffness[tire_tendons] = 0.0
+    bare.tendon_damping[tire_tendons] = 0.0
+    bare.opt.gravity[:] = 0.0  # the static preload stays in the tire's tangent, not here
+    K = _stiffness(bare, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    C = _damping(m, d)
+    hub = _id(m, mujoco.mjtObj.mjOBJ_SITE, "corner/hub")
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jac, None, hub)
+    # Linkage shape: unit hub z with the plate held; the foam nodes ride with their wheel.
+    free = [k for k in range(m.nv) if k not in (m.jnt_dofadr[bearing], *tire_dofs)]
+    Kf = K[np.ix_(free, free)]
+    shape = np.zeros(m.nv)
+    shape[free] = np.linalg.solve(Kf, jac[2, free])
+    shape /= jac[2] @ shape
+    rigid = np.zeros(m.nv)
+    rigid[m.jnt_dofadr[bearing]] = 1.0
+    Phi = np.stack([rigid, shape], axis=1)  # coordinates: plate z, hub z relative to the plate
+    Mr, Kr, Cr = Phi.T @ M @ Phi, Phi.T @ K @ Phi, Phi.T @ C @ Phi
+
+    # Tire: engaged static ramps (tangent) and the Maxwell branch, whole tire.
+    k0 = sum(m.tendon_stiffness[t] for t in _tendon_ids(m, "tire/static_") if d.ten_length[t] < m.tendon_lengthspring[t, 0])
+    k1 = sum(m.tendon_stiffness[t] for t in _tendon_ids(m, "tire/maxwell_"))
+    c1 = sum(m.dof_damping[k] for k in tire_dofs)
+    m_node = sum(m.body_mass[m.dof_bodyid[k]] for k in tire_dofs)
+    # MuJoCo's step (velocity update with damping implicit, then position from the new
+    # velocity) turns s into (z - 1) / h for damping and s^2 into (z - 1)^2 / (h^2 z) for
+    # inertia at z = e^{j w h}: the two-mass model is evaluated on the same footing.
+    h = m.opt.timestep
+    z = np.exp(2j * math.pi * f * h)
+    s_damp, s2_mass = (z - 1) / h, (z - 1) ** 2 / (h**2 * z)
+    branch = s_damp * c1 * (k1 + s2_mass * m_node) / (k1 + s2_mass * m_node + s_damp * c1)
+    K_tire = k0 + branch
+    # Absolute coordinates (x_s, x_u): x_u = x_s + x_rel.
+    T = np.array([[1.0, 0.0], [-1.0, 1.0]])  # (x_s, x_rel) = T (x_s, x_u)
+    Ma, Ka, Ca = T.T @ Mr @ T, T.T @ Kr @ T, T.T @ Cr @ T
+    Z = s2_mass[:, None, None] * Ma + s_damp[:, None, None] * Ca + Ka
+    Z[:, 1, 1] += K_tire
+    H = np.linalg.inv(Z)[:, 1:, 1:]
+    two_dof = fbs.FRF(f, H, ["hub:z"], ["hub:z"], "receptance")
+    params = {
+        "sprung_mass_kg": float(Ma[0, 0]), "unsprung_mass_kg": float(Ma[1, 1]), "mass_coupling_kg": float(Ma[0, 1]),
+        "wheel_rate_n_per_m": float(Kr[1, 1]), "wheel_damping_n_s_per_m": float(Cr[1, 1]),
+        "tire_static_n_per_m": float(k0), "tire_maxwell_n_per_m": float(k1), "tire_maxwell_damping_n_s_per_m": float(c1),
+    }
+    return QuarterCarReduction(twin, two_dof, params)

@@ -10,10 +10,10 @@ import pytest
 
 import fbs
 import rig
-from fbs.peaks import peak_frequencies
+from fbs.peaks import find_peaks, peak_frequencies
 from rig.assembly import BEARING_MU, ConfigError, bearing_normal_load, load_calibration, settled_data
 from rig.linear import LabelError, linearize
-from rig.checks import hub_additivity
+from rig.checks import hub_additivity, reduced_quarter_car
 from rig.press import eq141_force_n, press_test
 
 HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]  # what the wheel bearing transmits
@@ -60,7 +60,7 @@ def test_configs_lists_the_seed_configurations():
     "config, options, message",
     [
         ("rolling_road", {}, "unknown configuration 'rolling_road'; valid: bare, assembled, tire_only, suspension_only"),
-        ("assembled", {"tyre": "soft"}, "assembled: unknown option 'tyre'; valid: excitation, stinger, tire, spring_rate_n_per_m, damper, bearings, friction, "
+        ("assembled", {"tyre": "soft"}, "assembled: unknown option 'tyre'; valid: excitation, stinger, tire, spring_rate_n_per_m, damper, bearings, friction, reduction, "
          "tire_static_scale, tire_dynamic_scale, tire_damping_scale, tread_scale, wheel_mass_scale"),
         ("tire_only", {"tire_dynamic_scale": 20.0}, "tire_only: option tire_dynamic_scale=20.0 is outside [0.1, 5.0]"),
         ("assembled", {"tire": "slick"}, "assembled: option tire='slick' is not one of 'stock', 'soft'"),
@@ -315,3 +315,27 @@ def test_mode_visibility_estimates_a_dominant_modes_peak():
     H = rig.linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=[f_d]).H[0, 0, 0]
     assert abs(H) == pytest.approx(top.peak_receptance_m_per_n, rel=0.05)
     assert all(q.peak_receptance_m_per_n < 0.2 * top.peak_receptance_m_per_n for q in modes if q is not top)
+
+
+def test_reduced_twin_is_the_two_mass_quarter_car():
+    """Rigid arms, steering and spin locked, linear tire, no friction: the twin is the seed's
+    two-mass model (Table 4, §5.2.2) with parameters read off its parts (rig.checks). Measured:
+    hop peak 33.55 vs 33.71 Hz (-0.46 %), receptance within 0.4 % below 29 Hz and 4.1 % at
+    70 Hz, where the stiff ball-joint springs' own modes (above 100 Hz) start to add compliance;
+    Rayleigh masses 1.244 / 0.835 kg against Table 4's 1.257 / 0.848 kg."""
+    f = np.arange(1.0, 70.0, 0.05)
+    r = reduced_quarter_car(f)
+    acc = lambda frf: -(2 * np.pi * f) ** 2 * frf.H[:, 0, 0]
+    (twin,), (model,) = find_peaks(f, acc(r.twin)), find_peaks(f, acc(r.two_dof))
+    assert twin.frequency_hz == pytest.approx(model.frequency_hz, rel=1e-2)
+    assert abs(twin.magnitude_db - model.magnitude_db) < 0.5
+    err = np.abs(r.twin.H - r.two_dof.H)[:, 0, 0] / np.abs(r.two_dof.H[:, 0, 0])
+    assert err[f < 29.0].max() < 1e-2
+    assert err.max() < 6e-2
+    assert r.parameters["sprung_mass_kg"] == pytest.approx(1.257, rel=2e-2)
+    assert r.parameters["unsprung_mass_kg"] == pytest.approx(0.848, rel=2e-2)
+    # Not a tautology: the compliant twin is far from any two-mass model (arm, steer and spin
+    # modes in band).
+    full = rig.linear_frf(rig.build("assembled", excitation="virtual", damper="normal", friction=False),
+                          inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f)
+    assert (np.abs(full.H - r.two_dof.H)[:, 0, 0] / np.abs(r.two_dof.H[:, 0, 0])).max() > 0.1
