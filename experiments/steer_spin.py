@@ -1,0 +1,146 @@
+"""Why the twin shows two, not three, 10-20 Hz peaks: the steer-spin mode pair (issue 3).
+
+In band the assembled twin has two modes besides the first vertical one: the wheel's spin on
+its tread (restrained by the tread's fore-aft stiffness k_x at the patch, radius r) and steer
+(the tie rod plus a base restraint). The same tread springs couple them, through the patch's
+offset from the steering axis (scrub radius s): the patch moves fore-aft by r theta_spin +
+s theta_steer. This script measures the pair on the linearised twin over a few tread and tie
+rod stiffnesses, fits the two-DOF model
+
+    K / I (Hz^2) = [[a k_x, g k_x], [g k_x, b0 + t k_tierod + b k_x]]
+
+and reports how close the pair can come for the seed's targets: the coupling g bounds their
+spacing, whatever the two stiffnesses.
+
+    python experiments/steer_spin.py [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import mujoco
+import numpy as np
+from scipy.optimize import least_squares, minimize_scalar
+
+import rig
+from calibrate import VERTICAL_KNOBS, Calibration
+from rig.checks import first_vertical_mode, linear_modes
+from rig.report import default_out_dir, write_report, write_summary
+
+#: (tread fore-aft stiffness N/m, tie rod stiffness N/m) of the scan.
+SCAN = ((300.0, 1500.0), (300.0, 3488.0), (300.0, 8000.0), (1500.0, 3488.0), (3000.0, 3488.0), (6437.0, 3488.0))
+SEED_PAIRS_HZ = ((14.7, 16.5), (13.5, 16.5))
+
+
+def pair_hz(tread_x: float, tierod: float) -> tuple[float, float]:
+    """The two in-band modes other than the first vertical one (short stinger, friction-free)."""
+    with Calibration() as cal:
+        cal.set(VERTICAL_KNOBS["tread_x"], tread_x)
+        cal.set(VERTICAL_KNOBS["steering"], tierod)
+        cal.changed()
+        modes = linear_modes(rig.build("assembled", stinger="short", friction=False))
+    first = first_vertical_mode(modes)
+    pair = sorted(q[0] for q in modes if q is not first and q[0] < 35.0)
+    if len(pair) != 2:
+        raise RuntimeError(f"expected two in-band modes besides the first vertical one, got {pair}")
+    return pair[0], pair[1]
+
+
+def eigen_hz2(p, k_x, k_tr):
+    a, b, g, b0, t = p
+    A, B, C = a * k_x, b0 + t * k_tr + b * k_x, g * k_x
+    mean, half = 0.5 * (A + B), math.sqrt(0.25 * (A - B) ** 2 + C**2)
+    return mean - half, mean + half
+
+
+def fit(data):
+    def residual(p):
+        return [(lo - m_lo) / m_lo for (k_x, k_tr, m_lo, m_hi) in data for lo, m_lo in ((eigen_hz2(p, k_x, k_tr)[0], m_lo),)] + [
+            (eigen_hz2(p, k_x, k_tr)[1] - m_hi) / m_hi for (k_x, k_tr, m_lo, m_hi) in data]
+
+    return least_squares(residual, [0.1, 0.017, 0.036, 250.0, 0.017], x_scale=[0.1, 0.02, 0.04, 250.0, 0.02]).x
+
+
+def closest_pair(p, target_hz):
+    """The pair (Hz) of least spacing with the target pair's mean of squares, over k_x > 0 and
+    k_tierod >= 0 (the mean fixes b0 + t k_tierod + b k_x given k_x)."""
+    a, b, g, b0, t = p
+    total = sum(x**2 for x in target_hz)
+
+    def spacing(k_x):
+        B = total - a * k_x  # the steer diagonal the mean requires
+        if B - b * k_x < b0:  # would need a negative tie rod
+            return 1e9
+        lo, hi = eigen_hz2((a, b, g, B - b * k_x, 0.0), k_x, 0.0)
+        return hi - lo
+
+    k_max = (total - b0) / (a + b)
+    best = minimize_scalar(spacing, bounds=(1.0, k_max), method="bounded")
+    a_, b_, g_, b0_, _ = p
+    B = total - a * best.x
+    lo, hi = eigen_hz2((a_, b_, g_, B - b_ * best.x, 0.0), best.x, 0.0)
+    return math.sqrt(lo), math.sqrt(hi), float(best.x), float((B - b_ * best.x - b0) / t)
+
+
+def scrub_radius_m() -> float:
+    """Lateral offset (m) of the contact patch from the steering axis's ground point."""
+    m = rig.build("assembled", stinger="short", friction=False)
+    d = rig.settled_data(m)
+    j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "corner/kingpin")
+    anchor, axis = d.xanchor[j], d.xaxis[j]
+    ground = anchor - anchor[2] / axis[2] * axis
+    patch = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/patch")]
+    return float(abs(patch[1] - ground[1]))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=__import__("pathlib").Path, default=default_out_dir("steer_spin"))
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    data = []
+    for k_x, k_tr in SCAN:
+        lo, hi = pair_hz(k_x, k_tr)
+        print(f"tread_x {k_x:7.0f} N/m, tie rod {k_tr:6.0f} N/m: pair {lo:.2f} / {hi:.2f} Hz", flush=True)
+        data.append((k_x, k_tr, lo**2, hi**2))
+    p = fit(data)
+    worst = max(abs(math.sqrt(e) / math.sqrt(m_) - 1) for (k_x, k_tr, *meas) in data for e, m_ in zip(eigen_hz2(p, k_x, k_tr), meas))
+    summary = {"scan": [{"tread_x_n_per_m": k_x, "tierod_n_per_m": k_tr, "pair_hz": [math.sqrt(lo), math.sqrt(hi)]} for k_x, k_tr, lo, hi in data],
+               "fit": dict(zip(("a", "b", "g", "b0", "t"), map(float, p))), "fit_max_rel_error": worst,
+               "coupling_ratio_at_calibrated": None, "scrub_radius_m": scrub_radius_m(), "closest": {}}
+    a, b, g, b0, t = p
+    k_cal = 6437.0
+    summary["coupling_ratio_at_calibrated"] = float(g * k_cal / math.sqrt(a * k_cal * (b0 + t * 3488.0 + b * k_cal)))
+    rows = []
+    for target in SEED_PAIRS_HZ:
+        lo, hi, k_x, k_tr = closest_pair(p, target)
+        summary["closest"][f"{target[0]}/{target[1]}"] = {"pair_hz": [lo, hi], "tread_x_n_per_m": k_x, "tierod_n_per_m": k_tr}
+        rows.append((f"seed pair {target[0]} / {target[1]} Hz: closest the twin can reach (Hz)", f"{target[0]} / {target[1]}",
+                     f"{lo:.2f} / {hi:.2f}", f"tread {k_x:.0f} N/m, tie rod {k_tr:.0f} N/m"))
+    # The scrub radius the pair would need (g scales with s, b with s^2; b0 and a kept).
+    for target in SEED_PAIRS_HZ:
+        def miss(scale):
+            lo, hi, *_ = closest_pair((a, b * scale**2, g * scale, b0, t), target)
+            return (hi - lo) - (target[1] - target[0])
+        grid = np.linspace(0.05, 1.0, 96)
+        ok = [x for x in grid if miss(x) <= 0]
+        need = max(ok) if ok else float("nan")
+        summary["closest"][f"{target[0]}/{target[1]}"]["scrub_radius_needed_m"] = need * summary["scrub_radius_m"]
+        rows.append((f"  scrub radius that would let it reach {target[0]} / {target[1]} Hz", "", f"{1000 * need * summary['scrub_radius_m']:.1f} mm",
+                     "two-DOF fit, coupling scaled with the radius"))
+    rows.insert(0, ("two-DOF fit, max rel. error over the scan", "", f"{100 * worst:.2f} %", f"{len(data)} scan points"))
+    rows.insert(1, ("coupling ratio g k / sqrt(K11 K22), calibrated", "", f"{summary['coupling_ratio_at_calibrated']:.3f}", ""))
+    rows.insert(2, ("scrub radius (patch to steering axis at the ground)", "", f"{1000 * summary['scrub_radius_m']:.1f} mm", ""))
+    write_summary(args.out, summary)
+    write_report(args.out, "The steer-spin pair: why two 10-20 Hz peaks, not three", rows,
+                 notes="Linearised friction-free twin, short stinger. Regenerate: `python experiments/steer_spin.py`.")
+    print(json.dumps(summary, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
