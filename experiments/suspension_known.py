@@ -32,6 +32,7 @@ import math
 import sys
 import time
 
+import mujoco
 import numpy as np
 
 import fbs
@@ -39,7 +40,7 @@ import rig
 import tire_known
 from tire_known import accelerance
 from fbs.peaks import peak_frequencies
-from rig.checks import HUB_INTERFACE
+from rig.checks import HUB_INTERFACE, first_vertical_mode, linear_modes
 from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf
 from rig.linear import measured_hub_z as vertical
 from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
@@ -83,6 +84,14 @@ def decoupled_cases(frequency_hz) -> dict:
         S = vertical(rig.build("suspension_only", support="stinger", stinger="short", spring_rate_n_per_m=rate, friction=False), f)
         out[f"assembled_{label}"], out[f"suspension_stinger_{label}"] = A, S
         out[f"decoupled_stinger_{label}"] = fbs.decouple(A, S, interface=["hub:z"])
+    # Diagnosis of the residue: the same suspension test with a stinger that restrains nothing
+    # laterally (its lateral springs carry no static load, so the settled state stands).
+    m = rig.build("suspension_only", support="stinger", stinger="short", friction=False)
+    for name in ("stinger_x", "stinger_y"):
+        t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name)
+        m.tendon_stiffness[t] = m.tendon_damping[t] = 0.0
+    out["suspension_stinger_axial_only"] = S = vertical(m, f)
+    out["decoupled_stinger_axial_only"] = fbs.decouple(out["assembled_stock"], S, interface=["hub:z"])
     A_wire = vertical(rig.build("assembled", excitation="wire", friction=False), f)
     S_spring = without_support_spring(vertical(rig.build("suspension_only", support="spring", friction=False), f))
     out["assembled_wire"], out["suspension_spring_support"] = A_wire, S_spring
@@ -111,6 +120,13 @@ def suspension_on_overhead_wire(frequency_hz, static_wrench: str = "tire") -> fb
     hub = list(HUB_INTERFACE)
     on_wire = rig.linear_frf(m, inputs=hub, outputs=hub, frequency_hz=frequency_hz)
     return fbs.decouple(on_wire, overhead_wire_frf(m, frequency_hz), interface=list(TRANSLATION_DOFS))
+
+
+def steer_and_spin_modes_hz() -> list[float]:
+    """The assembled car's modes in 10-30 Hz other than its first vertical (bearing) mode."""
+    modes = linear_modes(rig.build("assembled", stinger="short", friction=False))
+    first = first_vertical_mode(modes)
+    return [round(float(q[0]), 2) for q in modes if 10 <= q[0] <= 30 and q is not first]
 
 
 def decoupled_tire_peak(frequency_hz) -> tuple[float, float]:
@@ -160,8 +176,12 @@ def main(argv=None) -> int:
         "full_interface_dead_load_max_rel_error": full_err("decoupled_full_dead_load"),
         "decoupled_tire_peak_hz_full_interface_wire_only": top_peak(f, z("decoupled_full_wire_only")),
         "full_interface_wire_only_max_rel_error": full_err("decoupled_full_wire_only"),
+        "full_interface_wire_only_worst_hz": float(f[np.argmax(np.abs(z("decoupled_full_wire_only") - t_full))]),
         "residual_peaks_10_20_hz_stinger": residual_peaks(f, z("decoupled_stinger_stock"), t_alone),
         "residual_peaks_10_20_hz_stinger_stiff": residual_peaks(f, z("decoupled_stinger_stiff"), t_alone),
+        "decoupled_tire_peak_hz_stinger_axial_only": top_peak(f, z("decoupled_stinger_axial_only")),
+        "residual_peaks_10_20_hz_stinger_axial_only": residual_peaks(f, z("decoupled_stinger_axial_only"), t_alone),
+        "assembled_modes_10_30_hz": steer_and_spin_modes_hz(),
         "residual_peaks_10_20_hz_spring_support": residual_peaks(f, z("decoupled_spring_support"), t_alone),
         "residual_peaks_10_20_hz_overhead_wire": residual_peaks(f, z("decoupled_overhead_wire"), t_alone),
         "residual_peaks_10_20_hz_full_interface": residual_peaks(f, z("decoupled_full"), t_full),
@@ -194,6 +214,9 @@ def main(argv=None) -> int:
         ("decoupled tire, stinger, stiff spring (Hz)", "as stock", round(summary["decoupled_tire_peak_hz_stiff"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_stiff"], tp)),
         ("residue 10-20 Hz, stinger (Hz)", "present", summary["residual_peaks_10_20_hz_stinger"] or "none", ""),
+        ("  the same, stinger without lateral stiffness (Hz)", "", summary["residual_peaks_10_20_hz_stinger_axial_only"] or "none",
+         f"decoupled peak {summary['decoupled_tire_peak_hz_stinger_axial_only']:.2f} Hz"),
+        ("  the car's steer and spin modes, 10-30 Hz (Hz)", "", summary["assembled_modes_10_30_hz"], "hub rotations and fore-aft, not on a z-only interface"),
         ("decoupled tire, spring support (Hz)", "worse", round(summary["decoupled_tire_peak_hz_spring_support"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_spring_support"], tp)),
         ("residue 10-20 Hz, spring support (Hz)", "more", summary["residual_peaks_10_20_hz_spring_support"] or "none", ""),
@@ -207,10 +230,17 @@ def main(argv=None) -> int:
         ("  control: ideal dead-load support (Hz)", "", round(summary["decoupled_tire_peak_hz_full_interface_dead_load"], 2),
          f"error {summary['full_interface_dead_load_max_rel_error']:.2e}"),
         ("  control: wire carries the vertical load only (Hz)", "", round(summary["decoupled_tire_peak_hz_full_interface_wire_only"], 2),
-         f"error {summary['full_interface_wire_only_max_rel_error']:.2e}"),
+         f"error {summary['full_interface_wire_only_max_rel_error']:.2e} at {summary['full_interface_wire_only_worst_hz']:.2f} Hz "
+         "(the corner off the car's pose by the missing static moment)"),
     ]
     write_report(args.out, "Suspension known: decoupling the tire (seed §5.3.2.1)", rows,
-                 notes="Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.")
+                 notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.\n\n"
+                        "The residue, from the model: it stays when the stinger restrains nothing laterally "
+                        f"({summary['residual_peaks_10_20_hz_stinger_axial_only']} Hz), so it is not mainly the stinger's "
+                        "stiffening. It is what the vertical-only interface ignores: the car's own steer and spin modes "
+                        f"({summary['assembled_modes_10_30_hz']} Hz), restrained by the tire's tread through the hub's fore-aft "
+                        "motion and rotations, show in the car's hub z FRF, and a z-only decoupling hands them to the tire. "
+                        "On the full hub interface the residue is gone."))
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
     print(json.dumps(summary, indent=2, default=float))
     return 0
