@@ -1,10 +1,11 @@
 """Why the twin shows two, not three, 10-20 Hz peaks: the steer-spin mode pair (issue 3).
 
 In band the assembled twin has two modes besides the first vertical one: the wheel's spin on
-its tread (restrained by the tread's fore-aft stiffness k_x at the patch, radius r) and steer
-(the tie rod plus a base restraint). The same tread springs couple them, through the patch's
-offset from the steering axis (scrub radius s): the patch moves fore-aft by r theta_spin +
-s theta_steer. This script measures the pair on the linearised twin over a few tread and tie
+its tread (restrained by the tread's fore-aft stiffness k_x at the patch) and steer (the tie
+rod plus a base restraint). They are coupled twice: the tread springs see the patch move
+fore-aft under steer (the scrub radius), and the steering axis leans towards the car (kingpin
+inclination), so steering turns the wheel about its own axle too and the wheel's spin inertia
+ties the two. This script measures the pair on the linearised twin over a few tread and tie
 rod stiffnesses, fits the two-DOF model
 
     K / I (Hz^2) = [[a k_x, g k_x], [g k_x, b0 + t k_tierod + b k_x]]
@@ -86,15 +87,16 @@ def closest_pair(p, target_hz):
     return math.sqrt(lo), math.sqrt(hi), float(best.x), float((B - b_ * best.x - b0) / t)
 
 
-def scrub_radius_m() -> float:
-    """Lateral offset (m) of the contact patch from the steering axis's ground point."""
+def steering_geometry() -> tuple[float, float]:
+    """(scrub radius m: the patch's lateral offset from the steering axis at the ground,
+    kingpin inclination deg) of the settled car."""
     m = rig.build("assembled", stinger="short", friction=False)
     d = rig.settled_data(m)
     j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "corner/kingpin")
     anchor, axis = d.xanchor[j], d.xaxis[j]
     ground = anchor - anchor[2] / axis[2] * axis
     patch = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/patch")]
-    return float(abs(patch[1] - ground[1]))
+    return float(abs(patch[1] - ground[1])), float(np.degrees(np.arctan2(abs(axis[1]), axis[2])))
 
 
 def main(argv=None) -> int:
@@ -111,7 +113,8 @@ def main(argv=None) -> int:
     worst = max(abs(math.sqrt(e) / math.sqrt(m_) - 1) for (k_x, k_tr, *meas) in data for e, m_ in zip(eigen_hz2(p, k_x, k_tr), meas))
     summary = {"scan": [{"tread_x_n_per_m": k_x, "tierod_n_per_m": k_tr, "pair_hz": [math.sqrt(lo), math.sqrt(hi)]} for k_x, k_tr, lo, hi in data],
                "fit": dict(zip(("a", "b", "g", "b0", "t"), map(float, p))), "fit_max_rel_error": worst,
-               "coupling_ratio_at_calibrated": None, "scrub_radius_m": scrub_radius_m(), "closest": {}}
+               "coupling_ratio_at_calibrated": None, "closest": {}}
+    summary["scrub_radius_m"], summary["kingpin_inclination_deg"] = steering_geometry()
     a, b, g, b0, t = p
     k_cal = 6437.0
     summary["coupling_ratio_at_calibrated"] = float(g * k_cal / math.sqrt(a * k_cal * (b0 + t * 3488.0 + b * k_cal)))
@@ -121,20 +124,10 @@ def main(argv=None) -> int:
         summary["closest"][f"{target[0]}/{target[1]}"] = {"pair_hz": [lo, hi], "tread_x_n_per_m": k_x, "tierod_n_per_m": k_tr}
         rows.append((f"seed pair {target[0]} / {target[1]} Hz: closest the twin can reach (Hz)", f"{target[0]} / {target[1]}",
                      f"{lo:.2f} / {hi:.2f}", f"tread {k_x:.0f} N/m, tie rod {k_tr:.0f} N/m"))
-    # The scrub radius the pair would need (g scales with s, b with s^2; b0 and a kept).
-    for target in SEED_PAIRS_HZ:
-        def miss(scale):
-            lo, hi, *_ = closest_pair((a, b * scale**2, g * scale, b0, t), target)
-            return (hi - lo) - (target[1] - target[0])
-        grid = np.linspace(0.05, 1.0, 96)
-        ok = [x for x in grid if miss(x) <= 0]
-        need = max(ok) if ok else float("nan")
-        summary["closest"][f"{target[0]}/{target[1]}"]["scrub_radius_needed_m"] = need * summary["scrub_radius_m"]
-        rows.append((f"  scrub radius that would let it reach {target[0]} / {target[1]} Hz", "", f"{1000 * need * summary['scrub_radius_m']:.1f} mm",
-                     "two-DOF fit, coupling scaled with the radius"))
     rows.insert(0, ("two-DOF fit, max rel. error over the scan", "", f"{100 * worst:.2f} %", f"{len(data)} scan points"))
     rows.insert(1, ("coupling ratio g k / sqrt(K11 K22), calibrated", "", f"{summary['coupling_ratio_at_calibrated']:.3f}", ""))
     rows.insert(2, ("scrub radius (patch to steering axis at the ground)", "", f"{1000 * summary['scrub_radius_m']:.1f} mm", ""))
+    rows.insert(3, ("kingpin inclination", "", f"{summary['kingpin_inclination_deg']:.1f} deg", ""))
     write_summary(args.out, summary)
     write_report(args.out, "The steer-spin pair: why two 10-20 Hz peaks, not three", rows,
                  notes="Linearised friction-free twin, short stinger. Regenerate: `python experiments/steer_spin.py`.")
