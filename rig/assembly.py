@@ -593,7 +593,7 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
             _add_wire(spec, "corner/hub", from_above=False)
         elif support == "overhead_wire":
             # Hung plumb over the hub's place in the car: a slanted wire would pull it fore-aft.
-            statics = assembled_statics("stock", options["spring_rate_n_per_m"], options["damper"])
+            statics = assembled_statics("stock", options["spring_rate_n_per_m"], options["damper"], options["reduction"])
             _add_wire(spec, "corner/hub", from_above=True, target=statics.wheel_centre)
         if support == "dead_load" or options["static_wrench"] == "tire":
             _add_dead_load(spec, "corner/hub")
@@ -893,10 +893,11 @@ class AssembledStatics:
 
 
 @lru_cache(maxsize=16)
-def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, damper: str = "emptied") -> AssembledStatics:
+def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, damper: str = "emptied",
+                      reduction: str = "none") -> AssembledStatics:
     """Tire load (the quarter car's weight) and coil-over free length of the assembled car."""
     m = build("assembled", excitation="virtual", tire=tire, spring_rate_n_per_m=spring_rate_n_per_m,
-              damper=damper, friction=False)
+              damper=damper, friction=False, reduction=reduction)
     d = settled_data(m)
     t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
     # In equilibrium the upright holds the wheel assembly against everything else acting on it.
@@ -955,7 +956,7 @@ def _preload_targets(config: str, options: dict) -> dict:
         else:
             t["dead_load"] = [0.0, 0.0, -float(load), 0.0, 0.0, 0.0]
     elif config == "suspension_only":
-        statics = assembled_statics("stock", options["spring_rate_n_per_m"], options["damper"])
+        statics = assembled_statics("stock", options["spring_rate_n_per_m"], options["damper"], options["reduction"])
         t["coilover"] = statics.coilover_free_length_m
         support = options["support"]
         if support == "spring":

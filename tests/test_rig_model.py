@@ -25,12 +25,15 @@ VARIANTS = [
     ("assembled", (("stinger", "short"), ("bearings", 2))),
     ("assembled", (("stinger", "plastic"), ("tire", "soft"), ("damper", "normal"))),
     ("assembled", (("excitation", "virtual"), ("spring_rate_n_per_m", 1538.0))),
+    ("assembled", (("reduction", "rigid_arms"),)),
+    ("assembled", (("reduction", "quarter_car"), ("damper", "normal"))),
     ("tire_only", ()),
     ("tire_only", (("tire", "soft"),)),
     ("tire_only", (("excitation", "virtual"),)),
     ("suspension_only", ()),
     ("suspension_only", (("support", "spring"),)),
     ("suspension_only", (("support", "overhead_wire"),)),
+    ("suspension_only", (("support", "overhead_wire"), ("static_wrench", "tire"))),
     ("suspension_only", (("support", "dead_load"),)),
 ]
 
