@@ -225,7 +225,7 @@ def main(argv=None) -> int:
         ("residue 10-20 Hz, overhead wire (Hz)", "not built", summary["residual_peaks_10_20_hz_overhead_wire"] or "none", ""),
         ("decoupled tire, overhead wire, full hub interface (Hz)", "not possible", round(summary["decoupled_tire_peak_hz_full_interface"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_full_interface"], summary["tire_alone_peak_hz_full_interface"])),
-        ("  max |error| / max |tire alone|", "", f"{summary['full_interface_max_rel_error']:.2e}", ""),
+        ("  max abs error / max abs tire alone", "", f"{summary['full_interface_max_rel_error']:.2e}", ""),
         ("residue 10-20 Hz, full hub interface (Hz)", "", summary["residual_peaks_10_20_hz_full_interface"] or "none", ""),
         ("  control: ideal dead-load support (Hz)", "", round(summary["decoupled_tire_peak_hz_full_interface_dead_load"], 2),
          f"error {summary['full_interface_dead_load_max_rel_error']:.2e}"),
