@@ -228,12 +228,33 @@ def load_cell_force_rows(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]
     raise LabelError("this configuration has no load cell (no stinger or wire)")
 
 
+def load_cell_direction_z(model: mujoco.MjModel, data: mujoco.MjData | None = None) -> float:
+    """Vertical component of the force a positive load-cell reading puts on the structure.
+
+    The stinger's reading is its push (along the stinger, from the shaker to the structure); the
+    wire's is its tension (along the wire, towards the shaker). From below the stinger pushes up
+    (+1) and the wire pulls down (-1); the overhead wire pulls up (+1).
+    """
+    d = settled_data(model) if data is None else data
+    for element, sign in (("stinger", 1.0), ("wire", -1.0)):
+        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, element)
+        if t < 0:
+            continue
+        adr = model.tendon_adr[t]
+        drive, target = (d.site_xpos[model.wrap_objid[adr + k]] for k in (0, model.tendon_num[t] - 1))
+        return float(sign * (target - drive)[2] / np.linalg.norm(target - drive))
+    raise LabelError("this configuration has no load cell (no stinger or wire)")
+
+
 def measured_hub_z(model: mujoco.MjModel, frequency_hz, quantity: str = "receptance") -> fbs.FRF:
-    """`measured_frf` of hub z, relabelled as the 1x1 hub:z / hub:z FRF that substructuring on
-    the seed's vertical-only interface couples and decouples."""
+    """`measured_frf` of hub z as the 1x1 hub:z / hub:z FRF that substructuring on the seed's
+    vertical-only interface couples and decouples: per unit force along +z on the hub, so a
+    wire pulling from below (whose reading is a downward force) gives the same sign as a stinger
+    pushing from below, and FRFs measured either way can be combined."""
     f = np.asarray(frequency_hz, float)
-    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity=quantity).H
-    return fbs.FRF(f, H, ["hub:z"], ["hub:z"], quantity)
+    d = settled_data(model)
+    H = measured_frf(model, outputs=["hub:z"], frequency_hz=f, quantity=quantity, data=d).H
+    return fbs.FRF(f, H / load_cell_direction_z(model, d), ["hub:z"], ["hub:z"], quantity)
 
 
 def measured_frf(
@@ -247,7 +268,9 @@ def measured_frf(
     """What the rig measures, linearised: response per load-cell force, driving the shaker.
 
     Each output's FRF to the shaker coil force divided by the load-cell force's FRF to it, as
-    an analyser computes response / force. The input label is ``"loadcell"``.
+    an analyser computes response / force. The input label is ``"loadcell"``. The reading's
+    sign is the transducer's: a wire's tension pulls the hub towards the shaker
+    (`load_cell_direction_z`); `measured_hub_z` turns it into a per-upward-force FRF for FBS.
     """
     f = np.asarray(frequency_hz, float)
     d = settled_data(model) if data is None else data

@@ -342,3 +342,18 @@ def test_reduced_twin_is_the_two_mass_quarter_car():
     full = rig.linear_frf(rig.build("assembled", excitation="virtual", damper="normal", friction=False),
                           inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f)
     assert (np.abs(full.H - r.two_dof.H)[:, 0, 0] / np.abs(r.two_dof.H[:, 0, 0])).max() > 0.1
+
+
+def test_measured_hub_z_is_per_upward_force_whatever_pulls_or_pushes():
+    """A wire from below reads its tension, a downward force on the hub; a stinger reads its
+    push, an upward one. measured_hub_z must give both per upward force (as the ideal hub
+    actuator does), or FRFs measured the two ways cannot be coupled or corrected together."""
+    from rig.linear import measured_hub_z
+
+    f = [2.0]
+    for config, options in (("assembled", {"friction": False}), ("tire_only", {})):
+        ideal = rig.linear_frf(rig.build(config, excitation="virtual", **options), inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f).H[0, 0, 0]
+        for excitation in ("wire",) + (("stinger",) if config == "assembled" else ()):
+            got = measured_hub_z(rig.build(config, excitation=excitation, **options), f).H[0, 0, 0]
+            assert got.real > 0 and ideal.real > 0  # a spring to the road: in phase with the force
+            assert abs(got / ideal - 1) < 0.05
