@@ -68,9 +68,10 @@ def top_peak(f, h, lo=25.0, hi=70.0) -> float:
     return p.frequency_hz if p else float("nan")
 
 
-def residual_peaks(f, decoupled, tire_alone) -> list[float]:
+def residual_peaks(f, decoupled, tire_alone, lo: float = 10.0, hi: float = 20.0) -> list[float]:
+    """Peaks (Hz) of the decoupled tire in [lo, hi] that the tire alone does not have (3 %)."""
     own = peak_frequencies(f, accelerance(f, tire_alone))
-    return [round(p, 2) for p in peak_frequencies(f, accelerance(f, decoupled)) if 10 <= p <= 20 and all(abs(p / q - 1) > 0.03 for q in own)]
+    return [round(p, 2) for p in peak_frequencies(f, accelerance(f, decoupled)) if lo <= p <= hi and all(abs(p / q - 1) > 0.03 for q in own)]
 
 
 def decoupled_cases(frequency_hz) -> dict:
@@ -183,6 +184,8 @@ def main(argv=None) -> int:
         "residual_peaks_10_20_hz_stinger_axial_only": residual_peaks(f, z("decoupled_stinger_axial_only"), t_alone),
         "assembled_modes_10_30_hz": steer_and_spin_modes_hz(),
         "residual_peaks_10_20_hz_spring_support": residual_peaks(f, z("decoupled_spring_support"), t_alone),
+        "spurious_peaks_5_40_hz_spring_support": residual_peaks(f, z("decoupled_spring_support"), t_alone, 5.0, 40.0),
+        "spurious_peaks_5_40_hz_stinger": residual_peaks(f, z("decoupled_stinger_stock"), t_alone, 5.0, 40.0),
         "residual_peaks_10_20_hz_overhead_wire": residual_peaks(f, z("decoupled_overhead_wire"), t_alone),
         "residual_peaks_10_20_hz_full_interface": residual_peaks(f, z("decoupled_full"), t_full),
         "residual_peaks_10_20_hz_full_interface_wire_only": residual_peaks(f, z("decoupled_full_wire_only"), t_full),
@@ -194,13 +197,13 @@ def main(argv=None) -> int:
     bode_figure(args.out / "decoupled_tire_vertical.png",
                 [Curve(f, acc(t_alone), "tire alone"), Curve(f, acc(z("decoupled_stinger_stock")), "decoupled, stinger, stock spring", "--"),
                  Curve(f, acc(z("decoupled_stinger_stiff")), "decoupled, stinger, stiff spring", ":"),
-                 Curve(f, acc(z("decoupled_overhead_wire")), "decoupled, overhead wire", "-.")],
+                 Curve(f, acc(z("decoupled_overhead_wire")), "decoupled, overhead wire", "-."),
+                 Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support (wire)", "k:")],
                 title="Decoupled tire, hub z only (cf. seed Fig 105)", ylabel="accelerance (1/kg)")
     bode_figure(args.out / "decoupled_tire_full_interface.png",
                 [Curve(f, acc(t_full), "tire alone"),
                  Curve(f, acc(z("decoupled_full")), "decoupled, overhead wire, full hub interface", "--"),
-                 Curve(f, acc(z("decoupled_full_wire_only")), "the same, wire carrying the vertical load only", "-."),
-                 Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support, z only", ":")],
+                 Curve(f, acc(z("decoupled_full_wire_only")), "the same, wire carrying the vertical load only", "-.")],
                 title="Decoupled tire with the full hub interface", ylabel="accelerance (1/kg)")
     if args.rerun:
         from rig.viewer import save_frfs
@@ -220,6 +223,8 @@ def main(argv=None) -> int:
         ("decoupled tire, spring support (Hz)", "worse", round(summary["decoupled_tire_peak_hz_spring_support"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_spring_support"], tp)),
         ("residue 10-20 Hz, spring support (Hz)", "more", summary["residual_peaks_10_20_hz_spring_support"] or "none", ""),
+        ("  spurious peaks 5-40 Hz: spring support / stinger (Hz)", "new peaks near 10 Hz",
+         ", ".join(map(str, summary["spurious_peaks_5_40_hz_spring_support"])) + " / " + ", ".join(map(str, summary["spurious_peaks_5_40_hz_stinger"])), ""),
         ("decoupled tire, overhead wire, z only (Hz)", "not built", round(summary["decoupled_tire_peak_hz_overhead_wire"], 2),
          rel_dev(summary["decoupled_tire_peak_hz_overhead_wire"], tp)),
         ("residue 10-20 Hz, overhead wire (Hz)", "not built", summary["residual_peaks_10_20_hz_overhead_wire"] or "none", ""),

@@ -127,6 +127,16 @@ def bode_figure(path: Path, curves: Sequence[Curve], *, title: str, ylabel: str)
     ax_p.set_ylabel("phase (deg)")
     ax_p.set_xlabel("frequency (Hz)")
     ax_p.set_yticks([-180, -90, 0, 90, 180])
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    # Plain numbers at 1-2-5 steps: matplotlib's default labels the minor ticks of a short log
+    # axis in scientific notation, and they overlap.
+    lo = min(float(np.min(c.frequency_hz)) for c in curves)
+    hi = max(float(np.max(c.frequency_hz)) for c in curves)
+    ticks = [m * 10.0**e for e in range(-2, 5) for m in (1, 2, 5) if lo <= m * 10.0**e <= hi]
+    ax_p.xaxis.set_major_locator(FixedLocator(ticks))
+    ax_p.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    ax_p.xaxis.set_minor_formatter(NullFormatter())
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.3)
     ax_m.legend(loc="best", fontsize=8)
