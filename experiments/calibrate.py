@@ -22,6 +22,10 @@ bearing unless said otherwise. Stages:
 3. **Report** both eigenvalues and FRF peaks next to the seed.
 
     python experiments/calibrate.py [--out DIR] [--dry-run] [--report-only] [--max-evaluations N]
+                                    [--start-from DIR/vertical_fit_best.json]
+
+Stage 2 writes its best point so far to DIR/vertical_fit_best.json at every improvement; after
+an interrupt, ``--start-from`` that file picks up from there.
 
 Writes the fitted values with their provenance to models/calibration.json (unless --dry-run)
 and a report to DIR (default results/calibrate/).
@@ -223,7 +227,9 @@ def vertical_cost(r: dict) -> float:
     return e + FIRST_MODE_WEIGHT * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
 
 
-def fit_vertical(cal: Calibration, max_evaluations: int) -> dict:
+def fit_vertical(cal: Calibration, max_evaluations: int, best_file: Path | None = None, start: dict | None = None) -> dict:
+    """Stage 2's Nelder-Mead. Every improvement is written to ``best_file`` at once (so an
+    interrupted fit loses nothing); ``start`` (a file written that way) is the starting point."""
     tangent = tire_tangent(cal, "stock")
     mass = assembly.WHEEL_ASSEMBLY_MASS_KG
     names = list(VERTICAL_KNOBS)
@@ -245,8 +251,18 @@ def fit_vertical(cal: Calibration, max_evaluations: int) -> dict:
         if c < best["cost"]:
             best.update(cost=c, z=z.copy())
             print(f"  cost {c:.4f}: " + ", ".join(f"{n} {v:.4g}" for n, v in zip(names, np.exp(z))), flush=True)
+            if best_file is not None:
+                tmp = best_file.with_suffix(".tmp")
+                tmp.write_text(json.dumps({"cost": c, "values": dict(zip(names, map(float, np.exp(z))))}, indent=2) + "\n")
+                tmp.replace(best_file)
         return c
 
+    if start is not None:
+        unknown = set(start["values"]) - set(names)
+        if unknown:
+            raise SystemExit(f"--start-from: unknown parameters {sorted(unknown)}; stage 2 fits {names}")
+        for name, v in start["values"].items():
+            cal.set(VERTICAL_KNOBS[name], v)
     z0 = np.log([cal.get(VERTICAL_KNOBS[n]) for n in names])
     minimize(cost, z0, method="Nelder-Mead", options=dict(maxfev=max_evaluations, xatol=1e-3, fatol=1e-6))
     apply(best["z"])
@@ -280,6 +296,7 @@ def main(argv=None) -> int:
     parser.add_argument("--dry-run", action="store_true", help="do not rewrite models/calibration.json")
     parser.add_argument("--report-only", action="store_true", help="fit nothing: report the current calibration")
     parser.add_argument("--max-evaluations", type=int, default=250, help="stage 2 budget (about 3 s each)")
+    parser.add_argument("--start-from", type=Path, help="start stage 2 from a vertical_fit_best.json of an earlier (interrupted) run")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -288,7 +305,8 @@ def main(argv=None) -> int:
         if not args.report_only:
             cal.data["bearing"]["reference_friction_n"] = reference_friction(cal)
             print("stage 2: corner, vertical targets ...", flush=True)
-            summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations)
+            start = json.loads(args.start_from.read_text()) if args.start_from else None
+            summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations, args.out / "vertical_fit_best.json", start)
             cal.data["provenance"]["shock_seal"] = cal.data["provenance"]["bearing"] = (
                 "experiments/calibrate.py stage 2: Nelder-Mead on the linearised twin against the dominant assembled peak "
                 f"({DOMINANT_PEAK_HZ} Hz), the assembled peaks {ARM_TARGETS_HZ} Hz, the suspension-alone peaks "
