@@ -17,6 +17,10 @@ Variants (what changes from `models/calibration.json`):
 * ``seal_elastic``: the calibrated seal with its Maxwell damping x 100, a lossless spring.
 * ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing: a heavily damped
   first mode near 8 Hz, but the wheel hop (32 Hz) then dominates, not the seed's ~45 Hz.
+* ``soft_upper_arm_inplane``: the upper arm's in-plane bending at 8 N m/rad (calibrated 672),
+  with its damping scaled alike: the hub's fore-aft / caster mode (95 Hz calibrated) drops into
+  the band and shows as a third peak, near 21 Hz. Its fore-aft stiffness at the ball joint is
+  then only about 1 kN/m, so this is a probe of what a third mode needs, not a calibration.
 
     python experiments/visibility.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """
@@ -60,6 +64,10 @@ VARIANTS: dict[str, dict[tuple, float]] = {
         ("bearing", "presliding_damping_n_s_per_m"): 50.0,
         ("corner", "tierod_stiffness_n_per_m"): 141000.0,
         ("tire_stock", "tread_x_stiffness_n_per_m"): 2316.0,
+    },
+    "soft_upper_arm_inplane": {
+        ("arm_joints", "uca_bend_inplane", "stiffness_n_m_per_rad"): 8.0,
+        ("arm_joints", "uca_bend_inplane", "damping_n_m_s_per_rad"): 0.003,
     },
 }
 SCALED = {"seal_elastic"}  # variants whose values are factors on the calibrated ones
