@@ -33,13 +33,24 @@ def main() -> int:
         cal.changed()
         stiff = hub_additivity(np.linspace(2.0, 60.0, 581)).error
     print(f"additivity with stiff steering (tie rod 1.7e5 N/m): max {stiff.max():.1e}, hub z {stiff[2, 2]:.1e}")
+    # What is left is the linearisation's finite-difference noise: smaller steps meet round-off,
+    # larger ones the kinks of the tire's piecewise-linear static curve (printed below).
+    for eps in (1e-7, 1e-6, 1e-5, 3e-5):
+        e = hub_additivity(np.linspace(2.0, 60.0, 233), eps=eps).error
+        print(f"additivity with finite-difference step {eps:.0e}: max {e.max():.1e}, hub z {e[2, 2]:.1e}")
     for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):
         ss = rig.linearize(rig.build(config, friction=False, **kw))
         s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep
         modes = sorted((abs(x) / (2 * math.pi), -x.real / abs(x)) for x in s if x.imag > 0 and abs(x) / (2 * math.pi) < 80)
         print(f"modes below 80 Hz, {config} {kw}: " + ", ".join(f"{fr:.1f} Hz (zeta {z:.3f})" for fr, z in modes))
-    from rig.assembly import bearing_normal_load, load_calibration, settled_data
+    from rig.assembly import _tendon_ids, bearing_normal_load, load_calibration, settled_data
     import mujoco
+
+    m = rig.build("assembled", excitation="virtual", friction=False)
+    d = settled_data(m)
+    gap = min(abs(d.ten_length[t] - m.tendon_lengthspring[t, 0]) for t in _tendon_ids(m, "tire/static_"))
+    print(f"tire static curve: the nearest ramp breakpoint is {1e6 * gap:.1f} um from the settled deflection "
+          "(the linearisation holds for smaller amplitudes)")
 
     for bearings in (1, 2):
         m = rig.build("assembled", bearings=bearings)

@@ -90,17 +90,18 @@ class Additivity:
         return np.abs(self.coupled.H - self.assembled.H).max(axis=0) / np.abs(self.assembled.H).max(axis=0)
 
 
-def hub_additivity(frequency_hz, tire: str = "stock") -> Additivity:
+def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-6) -> Additivity:
     """Linearised tire alone (dead load) + suspension alone (dead load), coupled on the full hub
-    interface, against the linearised assembled car with the same tire (receptances)."""
+    interface, against the linearised assembled car with the same tire (receptances); ``eps``
+    is the linearisation's finite-difference step."""
     hub = list(HUB_INTERFACE)
     outs = hub + ["sprung:z"]
     A = build("assembled", excitation="virtual", friction=False, tire=tire)
     T = build("tire_only", excitation="virtual", tire=tire)
     S = build("suspension_only", support="dead_load", friction=False)
-    YA = linear_frf(A, inputs=hub, outputs=outs, frequency_hz=frequency_hz)
-    YT = linear_frf(T, inputs=hub, outputs=hub, frequency_hz=frequency_hz)
-    YS = linear_frf(S, inputs=hub, outputs=outs, frequency_hz=frequency_hz)
+    YA = linear_frf(A, inputs=hub, outputs=outs, frequency_hz=frequency_hz, eps=eps)
+    YT = linear_frf(T, inputs=hub, outputs=hub, frequency_hz=frequency_hz, eps=eps)
+    YS = linear_frf(S, inputs=hub, outputs=outs, frequency_hz=frequency_hz, eps=eps)
     coupled = fbs.couple(YT, YS, interface=hub).select(YA.outputs, YA.inputs)
     return Additivity(YA, YT, YS, coupled)
 

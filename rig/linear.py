@@ -178,6 +178,7 @@ def linear_frf(
     frequency_hz: Sequence[float] | np.ndarray,
     quantity: str = "receptance",
     data: mujoco.MjData | None = None,
+    eps: float = 1e-6,
 ) -> fbs.FRF:
     """Linearised FRF of a friction-free configuration on labelled DOFs.
 
@@ -189,13 +190,16 @@ def linear_frf(
     frequency_hz : (n_freq,) strictly increasing, below the Nyquist frequency 1 / (2 T).
     quantity : receptance, mobility or accelerance of the returned FRF.
     data : the state to linearise about (default: the settled equilibrium).
+    eps : finite-difference step of `linearize` (state units). Smaller steps meet round-off
+        (the tire's 10 km anchor struts carry lengths of 1e4 m), larger ones the kinks of the
+        tire's piecewise-linear static curve; ``experiments/model_checks.py`` shows the trade.
     """
     f = np.asarray(frequency_hz, float)
     nyquist = 0.5 / model.opt.timestep
     if f.size and f.max() >= nyquist:
         raise ValueError(f"frequency_hz reaches {f.max()} Hz; the timestep resolves only below {nyquist} Hz")
     d = settled_data(model) if data is None else data
-    ss = linearize(model, d)
+    ss = linearize(model, d, eps=eps)
     mujoco.mj_forward(model, d)
     maps = [_output_rows(model, d, label) for label in outputs]
     rows = np.concatenate([r for r, _ in maps])
