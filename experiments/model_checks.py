@@ -48,6 +48,16 @@ def main() -> int:
 
     m = rig.build("assembled", excitation="virtual", friction=False)
     d = settled_data(m)
+    # The subsystems stand where they stand in the car (the additivity's premise).
+    ms = rig.build("suspension_only", support="dead_load", friction=False)
+    mt = rig.build("tire_only", excitation="virtual")
+    moved = 0.0
+    for sub, bodies in ((ms, ("corner/upright", "corner/lca_outer", "corner/uca", "bearing_plate")), (mt, ("tire/wheel",))):
+        ds = settled_data(sub)
+        for b in bodies:
+            ia, ib = (mujoco.mj_name2id(x, mujoco.mjtObj.mjOBJ_BODY, b) for x in (m, sub))
+            moved = max(moved, float(np.abs(d.xpos[ia] - ds.xpos[ib]).max()))
+    print(f"settled subsystems vs the car: bodies at most {moved:.1e} m apart")
     gap = min(abs(d.ten_length[t] - m.tendon_lengthspring[t, 0]) for t in _tendon_ids(m, "tire/static_"))
     print(f"tire static curve: the nearest ramp breakpoint is {1e6 * gap:.1f} um from the settled deflection "
           "(the linearisation holds for smaller amplitudes)")
