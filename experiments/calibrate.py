@@ -296,6 +296,7 @@ def main(argv=None) -> int:
     parser.add_argument("--dry-run", action="store_true", help="do not rewrite models/calibration.json")
     parser.add_argument("--report-only", action="store_true", help="fit nothing: report the current calibration")
     parser.add_argument("--max-evaluations", type=int, default=250, help="stage 2 budget (about 3 s each)")
+    parser.add_argument("--tires-only", action="store_true", help="refit stage 1 (the tires) only, keeping stage 2's values")
     parser.add_argument("--start-from", type=Path, help="start stage 2 from a vertical_fit_best.json of an earlier (interrupted) run")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -304,6 +305,7 @@ def main(argv=None) -> int:
     with Calibration() as cal:
         if not args.report_only:
             cal.data["bearing"]["reference_friction_n"] = reference_friction(cal)
+        if not (args.report_only or args.tires_only):
             print("stage 2: corner, vertical targets ...", flush=True)
             start = json.loads(args.start_from.read_text()) if args.start_from else None
             summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations, args.out / "vertical_fit_best.json", start)
@@ -316,6 +318,7 @@ def main(argv=None) -> int:
             cal.data["provenance"]["corner"] = (
                 "plastic RC ball joint (chosen); tie rod: experiments/calibrate.py stage 2 (the steering compliance of the "
                 "toe link and servo saver, fitted with the other stage 2 parameters)")
+        if not args.report_only:
             omega_tau = cal.data["tire_stock"]["omega_tau_at_peak"]
             for tire in ("stock", "soft"):
                 print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)

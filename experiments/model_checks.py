@@ -35,7 +35,7 @@ def main() -> int:
     print(f"additivity with stiff steering (tie rod 1.7e5 N/m): max {stiff.max():.1e}, hub z {stiff[2, 2]:.1e}")
     # What is left is the linearisation's finite-difference noise: smaller steps meet round-off,
     # larger ones the kinks of the tire's piecewise-linear static curve (printed below).
-    for eps in (1e-7, 1e-6, 1e-5, 3e-5):
+    for eps in (1e-7, 1e-6, 1e-5, 1e-4):
         e = hub_additivity(np.linspace(2.0, 60.0, 233), eps=eps).error
         print(f"additivity with finite-difference step {eps:.0e}: max {e.max():.1e}, hub z {e[2, 2]:.1e}")
     for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):

@@ -21,7 +21,7 @@ import numpy as np
 
 import fbs
 import rig
-from rig.assembly import WHEEL_ASSEMBLY_MASS_KG, GRAVITY, assembled_statics
+from rig.assembly import matched_preload_n
 from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.linear import measured_hub_z as vertical
@@ -29,7 +29,7 @@ from tire_known import accelerance, zz
 
 
 def errors(f, mismatch: float) -> dict:
-    matched_n = assembled_statics("stock").tire_load_n - WHEEL_ASSEMBLY_MASS_KG * GRAVITY
+    matched_n = matched_preload_n("stock")
     A = vertical(rig.build("assembled", excitation="wire", friction=False), f)
     T = {"matched": vertical(rig.build("tire_only", preload_n=matched_n), f),
          "mismatched": vertical(rig.build("tire_only", preload_n=mismatch * matched_n), f)}

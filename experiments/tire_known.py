@@ -30,6 +30,7 @@ import fbs
 import rig
 from fbs.peaks import find_peaks, highest_peak
 from rig.checks import HUB_INTERFACE
+from rig.assembly import matched_preload_n
 from rig.linear import measured_hub_z as vertical
 from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
@@ -70,8 +71,9 @@ def matched_offsets_pct(predicted, simulated) -> list[tuple[float, float, float]
 def study(f) -> dict:
     """Both interfaces: every FRF (hub z / hub z receptances and the full-interface blocks)."""
     res = {}
-    T_stock = vertical(rig.build("tire_only", tire="stock"), f)
-    T_soft = vertical(rig.build("tire_only", tire="soft"), f)
+    # The tires alone at the wire-driven cars' tire loads (their wire pretension included).
+    T_stock = vertical(rig.build("tire_only", tire="stock", preload_n=matched_preload_n("stock")), f)
+    T_soft = vertical(rig.build("tire_only", tire="soft", preload_n=matched_preload_n("soft")), f)
     A_stock = vertical(rig.build("assembled", excitation="wire", friction=False), f)
     A_soft = vertical(rig.build("assembled", excitation="wire", tire="soft", friction=False), f)
     S = fbs.decouple(A_stock, T_stock, interface=["hub:z"])
@@ -141,8 +143,10 @@ def main(argv=None) -> int:
 
         save_frfs(args.rerun, {f"{case}/{name}": frf.select(["hub:z"], ["hub:z"]) for case, frfs in res.items() for name, frf in frfs.items()})
     rows = [
-        ("stock tire alone (Hz)", 47.3, round(summary["tire_alone_peak_hz"], 2), rel_dev(summary["tire_alone_peak_hz"], 47.3)),
-        ("soft tire alone (Hz)", 39.8, round(summary["soft_tire_alone_peak_hz"], 2), rel_dev(summary["soft_tire_alone_peak_hz"], 39.8)),
+        ("stock tire alone, at the wire-driven car's tire load (Hz)", 47.3, round(summary["tire_alone_peak_hz"], 2),
+         f"{rel_dev(summary['tire_alone_peak_hz'], 47.3)} (calibrated to 47.3 at the car's weight alone)"),
+        ("soft tire alone, likewise (Hz)", 39.8, round(summary["soft_tire_alone_peak_hz"], 2),
+         f"{rel_dev(summary['soft_tire_alone_peak_hz'], 39.8)} (calibrated to 39.8)"),
         ("assembled peaks 10-20 Hz (Hz)", "13.5, 14.7, 16.5", summary["assembled_peaks_10_20_hz"] or "none", ""),
         ("simulated soft-tire car, peaks 5-60 Hz (Hz)", "13.5, 14.4, 15.6, 48.3 (measured)", summary["simulated_soft_peaks_hz"], ""),
         ("recoupled soft-tire car, peaks (Hz)", "13.5, 14.4, 16.7, 47.7", summary["recoupled_soft_peaks_hz"], ""),
@@ -152,7 +156,10 @@ def main(argv=None) -> int:
         ("top peak level offset (dB)", 0.0, round(summary["top_peak_db_offset"], 3), f"simulated {summary['top_peak_simulated_db']:.2f} dB"),
     ]
     write_report(args.out, "Tire known: decouple the stock tire, recouple the soft one (seed §5.3.2.2)", rows,
-                 notes="Linearised FRFs of the friction-free twin. Regenerate: `python experiments/tire_known.py` (or `make run`).")
+                 notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/tire_known.py` (or `make run`).\n\n"
+                        f"The tires alone are wire-preloaded to the tire load of the wire-driven car ({matched_preload_n('stock'):.2f} N "
+                        f"stock, {matched_preload_n('soft'):.2f} N soft, less the wheel's weight), which includes the wire's pretension: "
+                        "a tire tested at another preload decouples wrongly (preload.py)."))
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
     print(json.dumps(summary, indent=2, default=float))
     return 0

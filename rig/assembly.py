@@ -118,7 +118,7 @@ _CONFIGS: dict[str, tuple[str, dict[str, Option]]] = {
     "tire_only": ("wheel and tire alone on the road, wire-preloaded (Fig 93)", {
         "tire": Option("stock", ("stock", "soft")),
         "excitation": Option("wire", ("wire", "virtual"), help="wire preload and drive, or an ideal dead-load preload with hub actuators"),
-        "preload_n": Option(None, help="wire tension (N); default: the assembled car's static tire load less the wheel's weight"),
+        "preload_n": Option(None, help="wire tension (N); default: the assembled car's static tire load less the wheel's weight (matched_preload_n gives the wire-driven car's)"),
         **_TIRE_SCALES,
     }),
     "suspension_only": ("corner without its wheel (Figs 95, 106; overhead wire)", {
@@ -345,7 +345,8 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
     # scaled curve's deflection under the car's weight.
     coeffs = _custom(tire, "static_curve_n_mm") * scales["tire_static_scale"]
     lo, hi = _custom(tire, "static_range_mm")
-    d_i, k_i = fit_ramps(coeffs, (lo, hi), int(_custom(tire, "static_segments")[0]))
+    n = int(_custom(tire, "static_segments")[0])
+    d_i, k_i = fit_ramps(coeffs, (lo, _centred_range_mm(coeffs, lo, hi, n)), n)
     axle = {side: _site_pos(tire, f"axle_{side}") for side in TIRE_SIDES}
     patch = {n: _site_pos(tire, n) for n in ("patch", "patch_left", "patch_right")}
     rim = tire.body("wheel")
@@ -394,6 +395,17 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
     beside = anchor("beside", patch["patch"] + np.array([0.0, L, 0.0]))
     _add_spatial(spec, "tire/tread_y", ["tire/patch", beside], stiffness=value("tread_y_stiffness_n_per_m"),
                  damping=value("tread_y_damping_n_s_per_m"), springlength=(L, L), rgba=(0, 0, 0, 0))
+
+
+def _centred_range_mm(coeffs_n_mm, lo: float, hi: float, n_segments: int) -> float:
+    """The upper end of the ramp range, moved from ``hi`` by less than half a segment so that the
+    design deflection sits mid-segment: the car's static point is then half a segment (about
+    0.25 mm) from the nearest kink of the piecewise-linear curve, not by chance a few um (16.6 um
+    with the nominal 0-7.5 mm grid), and the linearisation holds to that amplitude."""
+    d0 = 1e3 * _design_deflection_m(coeffs_n_mm) - lo
+    h = (hi - lo) / n_segments
+    j = max(0, int(round(d0 / h - 0.5)))
+    return lo + n_segments * d0 / (j + 0.5)
 
 
 def _design_deflection_m(coeffs_n_mm) -> float:
@@ -894,9 +906,10 @@ class AssembledStatics:
 
 @lru_cache(maxsize=16)
 def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, damper: str = "emptied",
-                      reduction: str = "none") -> AssembledStatics:
-    """Tire load (the quarter car's weight) and coil-over free length of the assembled car."""
-    m = build("assembled", excitation="virtual", tire=tire, spring_rate_n_per_m=spring_rate_n_per_m,
+                      reduction: str = "none", excitation: str = "virtual") -> AssembledStatics:
+    """Tire load (the quarter car's weight, plus the wire's pretension when the car is driven by
+    the wire) and coil-over free length of the assembled car."""
+    m = build("assembled", excitation=excitation, tire=tire, spring_rate_n_per_m=spring_rate_n_per_m,
               damper=damper, friction=False, reduction=reduction)
     d = settled_data(m)
     t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
@@ -913,6 +926,14 @@ def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, 
 
 
 WHEEL_ASSEMBLY_MASS_KG = 0.410  # wheel 0.408 + two 1 g foam nodes (tire_*.xml)
+
+
+def matched_preload_n(tire: str = "stock", excitation: str = "wire") -> float:
+    """Wire tension (N) that loads the tire alone as the assembled car driven by ``excitation``
+    loads it: the car's static tire load less the wheel's weight. With the wire, the car's tire
+    also carries the wire's pretension (WIRE_PRETENSION_N), and the seed's lesson is that a
+    tire tested at another preload decouples wrongly (experiments/preload.py)."""
+    return assembled_statics(tire, excitation=excitation).tire_load_n - WHEEL_ASSEMBLY_MASS_KG * GRAVITY
 
 
 def _preload_targets(config: str, options: dict) -> dict:
@@ -934,7 +955,9 @@ def _preload_targets(config: str, options: dict) -> dict:
     elif config == "tire_only":
         load = options["preload_n"]
         if load is None:  # the tire's static load in the car, less the wheel's own weight
-            # (nominal both: a heavier wheel adds its extra weight in the car and here alike)
+            # (nominal both: a heavier wheel adds its extra weight in the car and here alike).
+            # A study that decouples from the wire-driven car passes that car's load instead
+            # (`matched_preload_n`): its wire pretension bears on the tire too.
             load = assembled_statics(options["tire"]).tire_load_n - WHEEL_ASSEMBLY_MASS_KG * GRAVITY
         if options["excitation"] == "wire":
             t["wire"] = float(load)

@@ -90,7 +90,7 @@ class Additivity:
         return np.abs(self.coupled.H - self.assembled.H).max(axis=0) / np.abs(self.assembled.H).max(axis=0)
 
 
-def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-6) -> Additivity:
+def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-5) -> Additivity:
     """Linearised tire alone (dead load) + suspension alone (dead load), coupled on the full hub
     interface, against the linearised assembled car with the same tire (receptances); ``eps``
     is the linearisation's finite-difference step."""

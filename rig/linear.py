@@ -52,7 +52,7 @@ class StateSpace:
     timestep: float
 
 
-def linearize(model: mujoco.MjModel, data: mujoco.MjData | None = None, *, eps: float = 1e-6) -> StateSpace:
+def linearize(model: mujoco.MjModel, data: mujoco.MjData | None = None, *, eps: float = 1e-5) -> StateSpace:
     """Centred finite-difference linearisation of the step map about ``data`` (default: settled)."""
     if np.any(model.dof_frictionloss > 0):
         raise ValueError(
@@ -178,7 +178,7 @@ def linear_frf(
     frequency_hz: Sequence[float] | np.ndarray,
     quantity: str = "receptance",
     data: mujoco.MjData | None = None,
-    eps: float = 1e-6,
+    eps: float = 1e-5,
 ) -> fbs.FRF:
     """Linearised FRF of a friction-free configuration on labelled DOFs.
 
@@ -192,7 +192,8 @@ def linear_frf(
     data : the state to linearise about (default: the settled equilibrium).
     eps : finite-difference step of `linearize` (state units). Smaller steps meet round-off
         (the tire's 10 km anchor struts carry lengths of 1e4 m), larger ones the kinks of the
-        tire's piecewise-linear static curve; ``experiments/model_checks.py`` shows the trade.
+        tire's piecewise-linear static curve (about 0.2 mm from the static point, see
+        `rig.assembly._centred_range_mm`); ``experiments/model_checks.py`` shows the trade.
     """
     f = np.asarray(frequency_hz, float)
     nyquist = 0.5 / model.opt.timestep

@@ -44,6 +44,7 @@ import fbs
 from .assembly import TIRE_SCALE_OPTIONS, ConfigError, build, resolve_options
 from .checks import HUB_INTERFACE
 from .linear import linear_frf
+from .assembly import matched_preload_n
 from .linear import measured_hub_z as _vertical
 from .store import StoredFRF, StoreError, provenance, read_frfs, write_frfs
 
@@ -181,8 +182,9 @@ def _interface_labels(interface: str) -> list[str]:
 def _tire_frf(f, interface: str, **options) -> fbs.FRF:
     """The tire alone on the interface: wire-preloaded and per load-cell force (hub z), or under
     its static hub wrench with ideal hub actuators (full)."""
-    if interface == "hub_z":
-        return _vertical(build("tire_only", **options), f)
+    if interface == "hub_z":  # at the wire-driven car's tire load (its pretension included)
+        preload = matched_preload_n(options.get("tire", "stock"))
+        return _vertical(build("tire_only", preload_n=preload, **options), f)
     hub = _interface_labels(interface)
     return linear_frf(build("tire_only", excitation="virtual", **options), inputs=hub, outputs=hub, frequency_hz=f)
 

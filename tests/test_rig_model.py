@@ -166,8 +166,8 @@ def _stiff_steering():
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
     give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
-    calibrated car max 3.5e-4 (at the lightly damped 8.8 Hz steer mode), hub z 1.4e-5; with
-    stiff steering max 2.0e-4, hub z 2.2e-5. This holds because each side's static interface
+    calibrated car max 1.8e-4 (at the lightly damped 8.8 Hz steer mode), hub z 1.1e-5; with
+    stiff steering max 1.9e-4, hub z 1.5e-5. This holds because each side's static interface
     moment is a couple of fixed forces on the axle line (rig.assembly._add_dead_load): a fixed
     moment instead left a spurious spin torque under camber and steer and made it 5e-2 / 2e-3.
     An interface that misses DOFs (z only) is far off."""
@@ -298,7 +298,18 @@ def test_tire_variant_factors_act_and_keep_the_design_pose():
     mujoco.mj_forward(stiff, settled_data(stiff))
     assert hub(stiff) == pytest.approx(hub(base), abs=2e-5)
     t = lambda m, name: m.tendon_stiffness[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name)]
-    assert t(stiff, "tire/static_left_0") == pytest.approx(1.2 * t(base, "tire/static_left_0"), rel=1e-9)
+    # The static factor reaches the ramps: their slope at the static point (the engaged ramps)
+    # is the scaled curve's tangent there, within the piecewise fit.
+    from rig.assembly import _design_deflection_m, _tendon_ids
+
+    def tangent(m):
+        d = settled_data(m)
+        return sum(m.tendon_stiffness[i] for i in _tendon_ids(m, "tire/static_") if d.ten_length[i] < m.tendon_lengthspring[i, 0])
+
+    curve = 1.2 * np.array([-0.0697, 1.2336, 3.7936, 0.0])  # Eq 141 (models/mjcf/tire_stock.xml)
+    slope = 1e3 * np.polyval(np.polyder(curve), 1e3 * _design_deflection_m(curve))  # N/m
+    assert tangent(stiff) == pytest.approx(slope, rel=2e-2)
+    assert tangent(stiff) > 1.1 * tangent(base)
     assert t(stiff, "tire/tread_y") == pytest.approx(2.0 * t(base, "tire/tread_y"), rel=1e-9)
 
 
@@ -323,7 +334,7 @@ def test_mode_visibility_estimates_a_dominant_modes_peak():
 def test_reduced_twin_is_the_two_mass_quarter_car():
     """Rigid arms, steering and spin locked, linear tire, no friction: the twin is the seed's
     two-mass model (Table 4, §5.2.2) with parameters read off its parts (rig.checks). Measured:
-    hop peak 33.55 vs 33.71 Hz (-0.46 %), receptance within 0.4 % below 29 Hz and 4.1 % at
+    hop peak 33.50 vs 33.66 Hz (-0.47 %), receptance within 0.44 % below 29 Hz and 4.1 % at
     70 Hz, where the stiff ball-joint springs' own modes (above 100 Hz) start to add compliance;
     Rayleigh masses 1.244 / 0.835 kg against Table 4's 1.257 / 0.848 kg."""
     f = np.arange(1.0, 70.0, 0.05)
@@ -351,9 +362,13 @@ def test_measured_hub_z_is_per_upward_force_whatever_pulls_or_pushes():
     from rig.linear import measured_hub_z
 
     f = [2.0]
-    for config, options in (("assembled", {"friction": False}), ("tire_only", {})):
+    # (excitation, bound on |measured / ideal - 1|): on the car the wire's 3 N pretension adds to
+    # the tire's load and moves its static point across a ramp of the static curve, so only the
+    # sign and the rough size are the same there.
+    for config, options, cases in (("assembled", {"friction": False}, (("stinger", 0.01), ("wire", 0.1))),
+                                   ("tire_only", {}, (("wire", 0.01),))):
         ideal = rig.linear_frf(rig.build(config, excitation="virtual", **options), inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f).H[0, 0, 0]
-        for excitation in ("wire",) + (("stinger",) if config == "assembled" else ()):
+        for excitation, bound in cases:
             got = measured_hub_z(rig.build(config, excitation=excitation, **options), f).H[0, 0, 0]
             assert got.real > 0 and ideal.real > 0  # a spring to the road: in phase with the force
-            assert abs(got / ideal - 1) < 0.05
+            assert abs(got / ideal - 1) < bound
