@@ -22,6 +22,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -59,9 +60,9 @@ def eigen_hz2(p, k_x, k_tr):
 
 
 def fit(data):
+    """The two-DOF model's parameters: least squares on the relative misses of both modes (Hz^2)."""
     def residual(p):
-        return [(lo - m_lo) / m_lo for (k_x, k_tr, m_lo, m_hi) in data for lo, m_lo in ((eigen_hz2(p, k_x, k_tr)[0], m_lo),)] + [
-            (eigen_hz2(p, k_x, k_tr)[1] - m_hi) / m_hi for (k_x, k_tr, m_lo, m_hi) in data]
+        return [model / measured - 1 for (k_x, k_tr, *pair) in data for model, measured in zip(eigen_hz2(p, k_x, k_tr), pair)]
 
     return least_squares(residual, [0.1, 0.017, 0.036, 250.0, 0.017], x_scale=[0.1, 0.02, 0.04, 250.0, 0.02]).x
 
@@ -72,19 +73,18 @@ def closest_pair(p, target_hz):
     a, b, g, b0, t = p
     total = sum(x**2 for x in target_hz)
 
+    def pair(k_x):  # the steer diagonal the mean requires, less its tread part, is b0 + t k_tierod
+        return eigen_hz2((a, b, g, total - a * k_x - b * k_x, 0.0), k_x, 0.0)
+
     def spacing(k_x):
-        B = total - a * k_x  # the steer diagonal the mean requires
-        if B - b * k_x < b0:  # would need a negative tie rod
+        if total - (a + b) * k_x < b0:  # would need a negative tie rod
             return 1e9
-        lo, hi = eigen_hz2((a, b, g, B - b * k_x, 0.0), k_x, 0.0)
+        lo, hi = pair(k_x)
         return hi - lo
 
-    k_max = (total - b0) / (a + b)
-    best = minimize_scalar(spacing, bounds=(1.0, k_max), method="bounded")
-    a_, b_, g_, b0_, _ = p
-    B = total - a * best.x
-    lo, hi = eigen_hz2((a_, b_, g_, B - b_ * best.x, 0.0), best.x, 0.0)
-    return math.sqrt(lo), math.sqrt(hi), float(best.x), float((B - b_ * best.x - b0) / t)
+    k_x = float(minimize_scalar(spacing, bounds=(1.0, (total - b0) / (a + b)), method="bounded").x)
+    lo, hi = pair(k_x)
+    return math.sqrt(lo), math.sqrt(hi), k_x, float((total - (a + b) * k_x - b0) / t)
 
 
 def steering_geometry() -> tuple[float, float]:
@@ -101,7 +101,7 @@ def steering_geometry() -> tuple[float, float]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=__import__("pathlib").Path, default=default_out_dir("steer_spin"))
+    parser.add_argument("--out", type=Path, default=default_out_dir("steer_spin"))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     data = []

@@ -356,9 +356,7 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
     wheel = _attach(parent, tire, "wheel", "tire/")
     if free:
         wheel.add_freejoint().name = "tire/free"
-    elif lock_spin:
-        pass  # welded to the upright
-    else:
+    elif not lock_spin:  # locked: welded to the upright
         j = wheel.add_joint()
         j.name = "tire/spin"
         j.type = mujoco.mjtJoint.mjJNT_HINGE
@@ -504,15 +502,23 @@ DOF_AXES = ("x", "y", "z", "rx", "ry", "rz")
 DEAD_LOAD_AXLE_ARM_M = 0.02
 
 
-def _dead_actuator(spec: mujoco.MjSpec, name: str, site: str, k: int) -> None:
+def _site_actuator(spec: mujoco.MjSpec, name: str, site: str, k: int) -> mujoco.MjsActuator:
+    """A force (k < 3) or moment along corner-frame axis k at ``site``: its direction is fixed
+    in the corner frame however the site moves."""
     a = spec.add_actuator()
     a.name = name
     a.trntype = mujoco.mjtTrn.mjTRN_SITE
     a.target = site
-    a.refsite = "corner_frame"  # a dead load keeps its direction
+    a.refsite = "corner_frame"
     gear = [0.0] * 6
     gear[k] = 1.0
     a.gear = gear
+    return a
+
+
+def _dead_actuator(spec: mujoco.MjSpec, name: str, site: str, k: int) -> None:
+    """A `_site_actuator` with gain 0 and a constant bias: a dead load set by `_set_dead_load`."""
+    a = _site_actuator(spec, name, site, k)
     a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
     a.gainprm[0] = 0.0
     a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
@@ -562,15 +568,8 @@ def _set_dead_load(m: mujoco.MjModel, wrench, axle=None) -> None:
 
 
 def _add_hub_actuators(spec: mujoco.MjSpec, site: str) -> None:
-    for k, name in enumerate(("x", "y", "z", "rx", "ry", "rz")):
-        a = spec.add_actuator()
-        a.name = f"f:hub:{name}"
-        a.trntype = mujoco.mjtTrn.mjTRN_SITE
-        a.target = site
-        a.refsite = "corner_frame"
-        gear = [0.0] * 6
-        gear[k] = 1.0
-        a.gear = gear
+    for k, axis in enumerate(DOF_AXES):
+        _site_actuator(spec, f"f:hub:{axis}", site, k)
 
 
 def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
@@ -831,6 +830,14 @@ def _hub_height(m, d) -> float:
     return float("nan")
 
 
+def compile_with_settled_key(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """Compile ``spec`` with a keyframe ``"settled"`` (filled in once the equilibrium is known)."""
+    key = spec.add_key()
+    key.name = "settled"
+    key.qpos = [0.0] * spec.compile().nq
+    return spec.compile()
+
+
 def build(config: str, **overrides) -> mujoco.MjModel:
     """Compile a configuration and record its static equilibrium as keyframe ``"settled"``.
 
@@ -841,11 +848,7 @@ def build(config: str, **overrides) -> mujoco.MjModel:
     """
     spec, options = build_spec(config, **overrides)
     calib = load_calibration()
-    nq = spec.compile().nq
-    key = spec.add_key()
-    key.name = "settled"
-    key.qpos = [0.0] * nq
-    m = spec.compile()
+    m = compile_with_settled_key(spec)
     targets = _preload_targets(config, options)
     if "dead_load" in targets and config == "tire_only" and options["preload_n"] is None:
         # Start the free wheel where it sits in the car, so that the car's hub wrench holds
@@ -901,7 +904,7 @@ class AssembledStatics:
     hub_wrench: tuple  # what the upright applies to the wheel assembly at the hub centre
     axle_axis: tuple = (0.0, 1.0, 0.0)  # the wheel's spin axis (world), settled
     wheel_pose: tuple = ()  # the wheel body's settled position and quaternion (7,), world
-    wheel_centre: tuple = tuple(float(v) for v in (0.0, 0.0, 0.0885))  # settled, world (m)
+    wheel_centre: tuple = (0.0, 0.0, 0.0885)  # settled, world (m)
 
 
 @lru_cache(maxsize=16)
@@ -958,7 +961,7 @@ def _preload_targets(config: str, options: dict) -> dict:
             # (nominal both: a heavier wheel adds its extra weight in the car and here alike).
             # A study that decouples from the wire-driven car passes that car's load instead
             # (`matched_preload_n`): its wire pretension bears on the tire too.
-            load = assembled_statics(options["tire"]).tire_load_n - WHEEL_ASSEMBLY_MASS_KG * GRAVITY
+            load = matched_preload_n(options["tire"], excitation="virtual")
         if options["excitation"] == "wire":
             t["wire"] = float(load)
         elif options["preload_n"] is None:

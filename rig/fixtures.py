@@ -21,7 +21,7 @@ import numpy as np
 
 import fbs
 
-from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, _id, _settle, _spec, _tendon_force
+from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, compile_with_settled_key, _id, _settle, _spec, _tendon_force
 from .linear import linear_frf
 
 __all__ = ["PROBE_MASS_KG", "TRANSLATION_DOFS", "overhead_wire_frf"]
@@ -61,13 +61,6 @@ def _probe_spec(position, *, gravity: bool) -> mujoco.MjSpec:
     return spec
 
 
-def _compile_with_key(spec: mujoco.MjSpec) -> mujoco.MjModel:
-    key = spec.add_key()
-    key.name = "settled"
-    key.qpos = [0.0] * spec.compile().nq
-    return spec.compile()
-
-
 def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
     """Receptance (m/N) of the overhead wire and shaker at the hub point, on ``hub:x, y, z``.
 
@@ -92,7 +85,7 @@ def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
     # The shaker where the suspension's was: its armature's rest position, SHAKER_ABOVE_HUB_M up.
     rest = suspension.body_pos[suspension.jnt_bodyid[armature]]
     _add_wire(spec, "hub", from_above=True, target=rest - np.array([0.0, 0.0, SHAKER_ABOVE_HUB_M]))
-    m = _compile_with_key(spec)
+    m = compile_with_settled_key(spec)
     t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
     m.tendon_lengthspring[t] = suspension.tendon_lengthspring[wire]
     a = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
@@ -109,7 +102,7 @@ def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
     if moved > 1e-6:  # the same wire, tension and armature put the probe where the hub was
         raise RuntimeError(f"the probe settled {moved:.3g} m away from the suspension's hub")
 
-    free = _compile_with_key(_probe_spec(p_hub, gravity=False))
+    free = compile_with_settled_key(_probe_spec(p_hub, gravity=False))
     dofs = list(TRANSLATION_DOFS)
     f = np.asarray(frequency_hz, float)
     on_wire = linear_frf(m, inputs=dofs, outputs=dofs, frequency_hz=f)
