@@ -10,14 +10,13 @@ bearing unless said otherwise. Stages:
    Fig 110). The static curve (Eq 141) is not touched: the press test still follows it.
 2. **Corner, vertical**: Nelder-Mead (log parameters) over the stuck shock seal (relaxed and
    Maxwell stiffness, Maxwell damping), the stuck bearing (presliding stiffness, equivalent
-   viscous term), the lower arm's bend stiffness, the foam's ``omega_tau``, the tread's
-   fore-aft stiffness (wheel spin on the patch) and the steering compliance (tie rod to a
-   servo saver). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
+   viscous term), the lower arm's bend stiffness, both arms' in-plane (fore-aft) bend
+   stiffness, the foam's ``omega_tau``, the tread's fore-aft stiffness (wheel spin on the
+   patch) and the steering compliance (tie rod to a servo saver). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
    76 and 84; the stock tire alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
    assembled peaks at 13.5, 14.7 and 16.5 Hz (Figs 81-84); the suspension alone on the stinger
    peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the largest
-   bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78), weighted low
-   (`FIRST_MODE_WEIGHT`). During the search the foam is refitted with the closed-form
+   bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78). During the search the foam is refitted with the closed-form
    single-mass tire (fast); stage 1 then refits it exactly and the report uses that.
 3. **Report** both eigenvalues and FRF peaks next to the seed.
 
@@ -54,6 +53,8 @@ from rig.press import eq141_force_n, press_test
 from rig.report import Curve, bode_figure, default_out_dir, rel_dev, write_report, write_summary
 
 TIRE_TARGETS_HZ = {"stock": 47.3, "soft": 39.8}
+#: The soft tire's static curve and tread are the stock's times (39.8 / 47.3)^2 (tire_soft.xml).
+SOFT_TIRE_FACTOR = (TIRE_TARGETS_HZ["soft"] / TIRE_TARGETS_HZ["stock"]) ** 2
 FIRST_MODE_HZ = 9.0
 FIRST_MODE_ZETA = 0.3
 DOMINANT_PEAK_HZ = 46.5
@@ -74,11 +75,13 @@ VERTICAL_KNOBS = {
     "omega_tau": ("tire_stock", "omega_tau_at_peak"),
     "tread_x": ("tire_stock", "tread_x_stiffness_n_per_m"),
     "steering": ("corner", "tierod_stiffness_n_per_m"),
+    "lca_inplane": ("arm_joints", "lca_bend_inplane", "stiffness_n_m_per_rad"),
+    "uca_inplane": ("arm_joints", "uca_bend_inplane", "stiffness_n_m_per_rad"),
 }
-#: Weight of the first vertical mode in stage 2's cost. Low: the seed itself calls its 9 Hz
-#: identification uncertain (§5.3.1, after Fig 77), while the 10-20 Hz peaks, the dominant peak
-#: and the suspension-alone peaks are the findings its decoupling study rests on.
-FIRST_MODE_WEIGHT = 0.1
+#: Weight of the first vertical mode in stage 2's cost: a target like the others. (It was 0.1
+#: while the twin's 0.41 kg wheel could not put the first mode near 9 Hz and the dominant peak
+#: near 45 Hz at once; with most of the unsprung mass in the wheel, models/mjcf/corner.xml, it can.)
+FIRST_MODE_WEIGHT = 1.0
 
 
 class Calibration:
@@ -318,7 +321,12 @@ def main(argv=None) -> int:
             cal.data["provenance"]["corner"] = (
                 "plastic RC ball joint (chosen); tie rod: experiments/calibrate.py stage 2 (the steering compliance of the "
                 "toe link and servo saver, fitted with the other stage 2 parameters)")
+            cal.data["provenance"]["arm_joints"] = (
+                "lca_bend, lca_bend_inplane and uca_bend_inplane: experiments/calibrate.py stage 2; lca_twist and all "
+                "damping nominal (chosen)")
         if not args.report_only:
+            # The soft foam's tread is the stock's scaled like its static curve (tire_soft.xml).
+            cal.data["tire_soft"]["tread_x_stiffness_n_per_m"] = SOFT_TIRE_FACTOR * cal.data["tire_stock"]["tread_x_stiffness_n_per_m"]
             omega_tau = cal.data["tire_stock"]["omega_tau_at_peak"]
             for tire in ("stock", "soft"):
                 print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
@@ -327,7 +335,8 @@ def main(argv=None) -> int:
                     f"experiments/calibrate.py stage 1: Maxwell branch with omega tau = {omega_tau:.4g} at "
                     f"{TIRE_TARGETS_HZ[tire]} Hz (stage 2), stiffness solved for the wire-preloaded tire-alone peak (seed Fig "
                     f"{'94' if tire == 'stock' else '110'}); "
-                    + ("fore-aft tread stiffness from stage 2, lateral nominal" if tire == "stock" else "tread stiffness nominal")
+                    + ("fore-aft tread stiffness from stage 2, lateral nominal" if tire == "stock"
+                       else f"fore-aft tread stiffness {SOFT_TIRE_FACTOR:.3f} x the stock's, lateral nominal")
                 )
         else:
             for tire in ("stock", "soft"):

@@ -1,4 +1,4 @@
-"""Why the twin shows two, not three, 10-20 Hz peaks: the steer-spin mode pair (issue 3).
+"""Why the steer and spin modes cannot be two of the seed's 10-20 Hz peaks: the coupled pair (issue 3).
 
 In band the assembled twin has two modes besides the first vertical one: the wheel's spin on
 its tread (restrained by the tread's fore-aft stiffness k_x at the patch) and steer (the tie
@@ -129,7 +129,7 @@ def main(argv=None) -> int:
     rows.insert(2, ("scrub radius (patch to steering axis at the ground)", "", f"{1000 * summary['scrub_radius_m']:.1f} mm", ""))
     rows.insert(3, ("kingpin inclination", "", f"{summary['kingpin_inclination_deg']:.1f} deg", ""))
     write_summary(args.out, summary)
-    write_report(args.out, "The steer-spin pair: why two 10-20 Hz peaks, not three", rows,
+    write_report(args.out, "The steer-spin pair: why it cannot be two of the seed's 10-20 Hz peaks", rows,
                  notes="Linearised friction-free twin, short stinger. Regenerate: `python experiments/steer_spin.py`.")
     print(json.dumps(summary, indent=2, default=float))
     return 0

@@ -23,12 +23,22 @@ from pathlib import Path
 
 import numpy as np
 
+from fbs.peaks import highest_peak
 from tire_known import accelerance, top_peak
 from rig.report import default_out_dir, write_report, write_summary
 from rig.sweep import INTERFACES, SweepSpec, read_job, run_sweep
 
 PARAMETERS = {"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4], "tire_damping_scale": [0.5, 2.0],
               "tread_scale": [0.5, 2.0], "wheel_mass_scale": [0.8, 1.25]}
+
+
+def top(f, h):
+    """(top peak 25-70 Hz, prominent): `tire_known.top_peak`; a variant whose foam damping
+    flattens its peak below the 1 dB prominence falls back to the highest local maximum."""
+    p = top_peak(f, h)
+    if p is not None:
+        return p, True
+    return highest_peak(f, accelerance(f, h), f_min=25.0, f_max=70.0, min_prominence_db=0.0), False
 
 
 def band_max_db(f, h, lo, hi):
@@ -45,15 +55,15 @@ def analyse(index: dict, sweep_dir: Path) -> tuple[list, list, dict]:
             continue
         r = read_job(sweep_dir, j["index"])
         f = r["frequency_hz"]
-        p = top_peak(f, r["predicted"])
+        p, p_prominent = top(f, r["predicted"])
         row = {"index": j["index"], **j["parameters"],
                "distance": float(np.linalg.norm(np.log(list(j["parameters"].values())))),
                "predicted_peak_hz": p.frequency_hz if p else float("nan"), "predicted_peak_db": p.magnitude_db if p else float("nan"),
                "predicted_10_20_max_db": band_max_db(f, r["predicted"], 10, 20), "predicted_40_60_max_db": band_max_db(f, r["predicted"], 40, 60),
-               "predict_s": r["predict_s"], "couple_s": r["couple_s"]}
+               "predict_s": r["predict_s"], "couple_s": r["couple_s"], "predicted_peak_prominent": p_prominent}
         if "simulated" in r:
-            s = top_peak(f, r["simulated"])
-            row.update(simulated_peak_hz=s.frequency_hz, simulated_peak_db=s.magnitude_db, simulate_s=r["simulate_s"],
+            s, s_prominent = top(f, r["simulated"])
+            row.update(simulated_peak_hz=s.frequency_hz, simulated_peak_prominent=s_prominent, simulated_peak_db=s.magnitude_db, simulate_s=r["simulate_s"],
                        peak_error_pct=100 * abs(p.frequency_hz / s.frequency_hz - 1), level_error_db=p.magnitude_db - s.magnitude_db)
             errs.append(row)
         rows.append(row)
@@ -63,6 +73,7 @@ def analyse(index: dict, sweep_dir: Path) -> tuple[list, list, dict]:
         "n_variants": len(rows),
         "failed": [j["index"] for j in index["jobs"] if j.get("status") == "failed"],
         "validated": len(errs),
+        "validated_with_a_flat_top_peak": sum(not (e["predicted_peak_prominent"] and e["simulated_peak_prominent"]) for e in errs),
         "max_peak_error_pct_validated": float(np.max(val)),
         "median_peak_error_pct_validated": float(np.median(val)),
         "max_level_error_db_validated": float(np.max(np.abs([e["level_error_db"] for e in errs]))) if errs else float("nan"),
@@ -127,7 +138,8 @@ def main(argv=None) -> int:
     fig.savefig(args.out / "tire_design.png", dpi=120)
     plt.close(fig)
     table = [("variants", "", summary["n_variants"], f"{len(summary['failed'])} failed"),
-             ("validated by full simulation", "10 %", summary["validated"], "")]
+             ("validated by full simulation", "10 %", summary["validated"],
+              f"{summary['validated_with_a_flat_top_peak']} with a top peak under 1 dB prominence (highest local maximum used)")]
     for suffix, label in (("", "full hub interface"), ("_hub_z", "hub z only")):
         table += [
             (f"max top-peak error, validated (%), {label}", "", round(summary[f"max_peak_error_pct_validated{suffix}"], 3), ""),

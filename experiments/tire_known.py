@@ -115,6 +115,8 @@ def main(argv=None) -> int:
         "simulated_soft_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft],
         "max_peak_offset_pct": max((abs(o) for *_, o in m_v), default=float("nan")),
         "unmatched_simulated_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft if p.frequency_hz not in [s for s, *_ in m_v]],
+        "unmatched_recoupled_peaks_hz": [round(p.frequency_hz, 2) for p in rec_soft
+                                         if min((abs(p.frequency_hz / s.frequency_hz - 1) for s in sim_soft), default=1.0) > MATCH_TOLERANCE],
         "max_peak_offset_pct_full_interface": max((abs(o) for *_, o in m_f), default=float("nan")),
         "full_interface_max_rel_error": float(np.abs(zz(full["recoupled_soft"]) - zz(full["assembled_soft"])).max()
                                               / np.abs(zz(full["assembled_soft"])).max()),
@@ -151,6 +153,10 @@ def main(argv=None) -> int:
         ("simulated soft-tire car, peaks 5-60 Hz (Hz)", "13.5, 14.4, 15.6, 48.3 (measured)", summary["simulated_soft_peaks_hz"], ""),
         ("recoupled soft-tire car, peaks (Hz)", "13.5, 14.4, 16.7, 47.7", summary["recoupled_soft_peaks_hz"], ""),
         ("worst matched peak offset, hub z (%)", 6.6, round(summary["max_peak_offset_pct"], 3), ""),
+        ("simulated peaks with no recoupled one within 15 %, hub z (Hz)", "none", summary["unmatched_simulated_peaks_hz"] or "none",
+         "not in the matched offsets above" if summary["unmatched_simulated_peaks_hz"] else ""),
+        ("recoupled peaks with no simulated one within 15 %, hub z (Hz)", "none", summary["unmatched_recoupled_peaks_hz"] or "none",
+         "spurious: not in the matched offsets above" if summary["unmatched_recoupled_peaks_hz"] else ""),
         ("worst matched peak offset, full interface (%)", "", round(summary["max_peak_offset_pct_full_interface"], 4), ""),
         ("top peak offset (%)", -1.3, round(summary["top_peak_offset_pct"], 3), ""),
         ("top peak level offset (dB)", 0.0, round(summary["top_peak_db_offset"], 3), f"simulated {summary['top_peak_simulated_db']:.2f} dB"),

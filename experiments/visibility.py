@@ -10,17 +10,15 @@ the stiff spring, plus the first vertical mode with two bearings.
 
 Variants (what changes from `models/calibration.json`):
 
-* ``calibrated``: nothing (stage 2 of `experiments/calibrate.py` with the 10-20 Hz targets).
-* ``previous_calibration``: stage 2 fitted without the 10-20 Hz targets (commit fc6c9e5): a
-  seal that relaxes at 74 Hz, lossy across 10-50 Hz, and a stiff tie rod. First vertical mode at
-  9.2 Hz, but no 10-20 Hz peak.
+* ``calibrated``: nothing (stage 2 of `experiments/calibrate.py`).
+* ``stiff_tread``: the tread's fore-aft stiffness at 6437 N/m (the fit before the wheel got
+  most of the unsprung mass; calibrated about 2.4 kN/m): the wheel's roll on its tread leaves
+  the band, and with it the 16.5 Hz peak.
 * ``seal_elastic``: the calibrated seal with its Maxwell damping x 100, a lossless spring.
-* ``soft_seal_lossless``: a soft lossless seal (6 kN/m) with a damped bearing: a heavily damped
-  first mode near 8 Hz, but the wheel hop (32 Hz) then dominates, not the seed's ~45 Hz.
-* ``soft_upper_arm_inplane``: the upper arm's in-plane bending at 8 N m/rad (calibrated 672),
-  with its damping scaled alike: the hub's fore-aft / caster mode (95 Hz calibrated) drops into
-  the band and shows as a third peak, near 21 Hz. Its fore-aft stiffness at the ball joint is
-  then only about 1 kN/m, so this is a probe of what a third mode needs, not a calibration.
+* ``soft_upper_arm_inplane``: the upper arm's in-plane bending at 8 N m/rad, with its damping
+  scaled alike: the hub's fore-aft / caster mode drops towards the band. Its fore-aft stiffness
+  at the ball joint is then only about 1 kN/m, so this is a probe of what a third mode needs,
+  not a calibration.
 
     python experiments/visibility.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """
@@ -44,27 +42,8 @@ SEED_PEAKS_10_20_HZ = (13.5, 14.7, 16.5)
 
 VARIANTS: dict[str, dict[tuple, float]] = {
     "calibrated": {},
-    "previous_calibration": {
-        ("shock_seal", "static_stiffness_n_per_m"): 7631.0,
-        ("shock_seal", "maxwell_stiffness_n_per_m"): 54990.0,
-        ("shock_seal", "maxwell_damping_n_s_per_m"): 117.9,
-        ("bearing", "presliding_stiffness_n_per_m"): 42.59,
-        ("bearing", "presliding_damping_n_s_per_m"): 6.286,
-        ("arm_joints", "lca_bend", "stiffness_n_m_per_rad"): 586.4,
-        ("corner", "tierod_stiffness_n_per_m"): 1.7e5,
-        ("tire_stock", "maxwell_stiffness_n_per_m"): 25679.2,
-        ("tire_stock", "maxwell_damping_n_s_per_m"): 202.62,
-        ("tire_stock", "tread_x_stiffness_n_per_m"): 6000.0,
-    },
+    "stiff_tread": {("tire_stock", "tread_x_stiffness_n_per_m"): 6437.0},
     "seal_elastic": {("shock_seal", "maxwell_damping_n_s_per_m"): 100.0},  # a factor, see SCALED
-    "soft_seal_lossless": {
-        ("shock_seal", "static_stiffness_n_per_m"): 5000.0,
-        ("shock_seal", "maxwell_stiffness_n_per_m"): 1000.0,
-        ("shock_seal", "maxwell_damping_n_s_per_m"): 1.0e5,
-        ("bearing", "presliding_damping_n_s_per_m"): 50.0,
-        ("corner", "tierod_stiffness_n_per_m"): 141000.0,
-        ("tire_stock", "tread_x_stiffness_n_per_m"): 2316.0,
-    },
     "soft_upper_arm_inplane": {
         ("arm_joints", "uca_bend_inplane", "stiffness_n_m_per_rad"): 8.0,
         ("arm_joints", "uca_bend_inplane", "damping_n_m_s_per_rad"): 0.003,

@@ -928,7 +928,7 @@ def assembled_statics(tire: str = "stock", spring_rate_n_per_m: float = 1199.0, 
                             tuple(map(float, pose)), tuple(map(float, centre)))
 
 
-WHEEL_ASSEMBLY_MASS_KG = 0.410  # wheel 0.408 + two 1 g foam nodes (tire_*.xml)
+WHEEL_ASSEMBLY_MASS_KG = 0.643  # wheel and tire 0.641 + two 1 g foam nodes (tire_*.xml)
 
 
 def matched_preload_n(tire: str = "stock", excitation: str = "wire") -> float:

@@ -166,8 +166,7 @@ def _stiff_steering():
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
     give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
-    calibrated car max 1.8e-4 (at the lightly damped 8.8 Hz steer mode), hub z 1.1e-5; with
-    stiff steering max 1.9e-4, hub z 1.5e-5. This holds because each side's static interface
+    calibrated car max 4.4e-4, hub z 4.5e-5; with stiff steering max 4.6e-4, hub z 6.3e-5. This holds because each side's static interface
     moment is a couple of fixed forces on the axle line (rig.assembly._add_dead_load): a fixed
     moment instead left a spurious spin torque under camber and steer and made it 5e-2 / 2e-3.
     An interface that misses DOFs (z only) is far off."""
@@ -198,7 +197,7 @@ def test_halving_the_timestep_moves_no_in_band_mode_or_peak_more_than_0p2_percen
     d = mujoco.MjData(half)
     d.qpos[:] = settled_data(m).qpos
     base, fine = _modes_hz(m, f_max=60.0, zeta_max=0.2), _modes_hz(half, d, f_max=60.0, zeta_max=0.2)
-    assert base.size == fine.size >= 3
+    assert base.size == fine.size >= 2  # the steer / spin pair; the car's vertical modes are heavily damped
     np.testing.assert_allclose(fine, base, rtol=0.002)
     f = np.arange(1.0, 60.0, 0.02)
     guarded = 0
@@ -288,7 +287,7 @@ def test_tire_variant_factors_act_and_keep_the_design_pose():
     for the scaled curve), and the factors reach the tendons they name."""
     from rig.linear import measured_frf
 
-    f = np.arange(30.0, 70.0, 0.05)
+    f = np.arange(2.0, 120.0, 0.05)  # wide: the foam-damped tire peak stands out on the whole axis
     peak = lambda m: peak_frequencies(f, measured_frf(m, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell"))
     assert peak(model("tire_only", (("tire_dynamic_scale", 1.3),)))[0] > 1.05 * peak(model("tire_only"))[0]
     hub = lambda m: settled_data(m).site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tire/centre")][2]
@@ -333,10 +332,10 @@ def test_mode_visibility_estimates_a_dominant_modes_peak():
 
 def test_reduced_twin_is_the_two_mass_quarter_car():
     """Rigid arms, steering and spin locked, linear tire, no friction: the twin is the seed's
-    two-mass model (Table 4, §5.2.2) with parameters read off its parts (rig.checks). Measured:
-    hop peak 33.50 vs 33.66 Hz (-0.47 %), receptance within 0.44 % below 29 Hz and 4.1 % at
-    70 Hz, where the stiff ball-joint springs' own modes (above 100 Hz) start to add compliance;
-    Rayleigh masses 1.244 / 0.835 kg against Table 4's 1.257 / 0.848 kg."""
+    two-mass model (Table 4, §5.2.2) with parameters read off its parts (rig.checks). Measured
+    (experiments/model_checks.py): hop peak 42.52 vs 42.52 Hz (-0.01 %), receptance within
+    0.50 % to 70 Hz; Rayleigh masses 1.279 / 0.866 kg against Table 4's 1.257 / 0.848 kg (the
+    anti-dive path's fore-aft motion adds to both)."""
     f = np.arange(1.0, 70.0, 0.05)
     r = reduced_quarter_car(f)
     acc = lambda frf: -(2 * np.pi * f) ** 2 * frf.H[:, 0, 0]
@@ -347,7 +346,10 @@ def test_reduced_twin_is_the_two_mass_quarter_car():
     assert err[f < 29.0].max() < 1e-2
     assert err.max() < 6e-2
     assert r.parameters["sprung_mass_kg"] == pytest.approx(1.257, rel=2e-2)
-    assert r.parameters["unsprung_mass_kg"] == pytest.approx(0.848, rel=2e-2)
+    # The hub rises along the anti-dive path, 12 deg forward of vertical (models/mjcf/corner.xml),
+    # so a unit of hub lift also moves the unsprung parts tan(12 deg) fore-aft: their Rayleigh
+    # mass exceeds Table 4's by up to tan^2 = 4.5 %, never by more.
+    assert 0.848 * (1 - 2e-2) <= r.parameters["unsprung_mass_kg"] <= 0.848 * (1 + np.tan(np.radians(12.0)) ** 2)
     # Not a tautology: the compliant twin is far from any two-mass model (arm, steer and spin
     # modes in band).
     full = rig.linear_frf(rig.build("assembled", excitation="virtual", damper="normal", friction=False),

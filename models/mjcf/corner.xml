@@ -6,11 +6,16 @@
        as a hardpoint in the corner frame. Hardpoints and masses: models/README.md.
 
        Unsprung bookkeeping as in the seed (§4.2.1.1: connecting parts split half/half):
-         upright 0.328 + wheel 0.410 (tire file) + shock lower half 0.030
+         upright 0.095 + wheel and tire 0.643 (tire file) + shock lower half 0.030
          + 1/2 (LCA 0.100 + UCA 0.050 + tie rod 0.010) = 0.848 kg
+       The seed gives only the 0.848 kg total. The split is chosen: a plastic hub carrier with
+       its axle and bearings is light, and most of the unsprung mass must be the wheel for the
+       car's dominant peak (near 45 Hz, Figs 76 and 84) to sit just below the tire alone's
+       (47.3 Hz, Fig 94; that test carries the wheel). With a 0.41 kg wheel the two cannot be
+       both near 45 Hz and above a 9 Hz first vertical mode (experiments/calibrate.py).
        Sprung: chassis bracket 0.277 (incl. shock upper half) + bearing plate 0.900 (rig.xml)
          + 1/2 (0.160) = 1.257 kg.
-       The massless tie-rod spring's 10 g sit as halves in the upright (0.333) and the bracket
+       The massless tie-rod spring's 10 g sit as halves in the upright (0.100) and the bracket
        (0.282); the arms are bodies, so their halves are their own inertia. -->
   <include file="common/materials.xml"/>
   <include file="common/defaults.xml"/>
@@ -23,28 +28,31 @@
       <geom name="shock_tower" type="capsule" fromto="0.020 -0.085 0.180 0.020 -0.152 0.180" size="0.005" material="aluminium"/>
       <site name="acc_sprung" pos="0 -0.16 0.11"/>
       <site name="lca_pivot_front" pos="0.032 -0.150 0.052"/>
-      <site name="lca_pivot_back" pos="-0.032 -0.150 0.046"/>
+      <site name="lca_pivot_back" pos="-0.032 -0.150 0.0384"/>
       <site name="uca_pivot_front" pos="0.026 -0.128 0.121"/>
-      <site name="uca_pivot_back" pos="-0.026 -0.128 0.116"/>
+      <site name="uca_pivot_back" pos="-0.026 -0.128 0.1099"/>
       <site name="shock_top" pos="0.020 -0.085 0.180"/>
       <site name="tierod_chassis" pos="-0.040 -0.135 0.082"/>
 
       <!-- Lower A-arm. The pivot axis through the front and back pivots is pitched (anti-dive):
-           the back pivot sits 6 mm lower. The arm flexes about the shock mount (§5.3.1, Fig 97):
+           the back pivot sits 13.6 mm lower (12 deg, as the upper arm's: the hub rises along a
+           path tilted 12 deg forward, which couples its vertical motion to fore-aft motion and
+           wheel roll on the tread, so the 10-20 Hz roll and steer modes show in the vertical
+           FRF). The arm flexes about the shock mount (§5.3.1, Fig 97):
            inner segment (pivots to shock mount) and outer segment (shock mount to ball joint)
            are joined by a bend joint (about the pivot axis), an in-plane bend joint (about z:
            fore-aft compliance of the hub) and a twist joint (about the arm: through the C-hub
            pin it tilts the hub carrier). The shock mounts on the outer segment, 10 mm ahead of
            the arm's axis: its off-centre load twists the arm (§5.3.1). -->
       <body name="lca_inner">
-        <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9956 0 0.0933"/>
+        <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9781 0 0.2079"/>
         <inertial pos="0.002 -0.108 0.050" mass="0.060" diaginertia="6.0e-5 2.5e-5 8.0e-5"/>
         <geom class="arm" fromto="0.032 -0.150 0.052 0.004 -0.066 0.055"/>
         <geom class="arm" fromto="-0.032 -0.150 0.046 0.004 -0.066 0.055"/>
         <site name="acc_lca_chassis_front" pos="0.026 -0.132 0.053"/>
         <site name="acc_lca_chassis_back" pos="-0.024 -0.132 0.048"/>
         <body name="lca_outer">
-          <joint name="lca_bend" class="arm" pos="0.004 -0.066 0.055" axis="0.9956 0 0.0933"/>
+          <joint name="lca_bend" class="arm" pos="0.004 -0.066 0.055" axis="0.9781 0 0.2079"/>
           <joint name="lca_bend_inplane" class="arm" pos="0.004 -0.066 0.055" axis="0 0 1"/>
           <joint name="lca_twist" class="arm" pos="0.004 -0.066 0.055" axis="-0.110 0.990 0.083"/>
           <!-- 0.040 kg of arm plus the shock's lower half (0.030 kg) at its mount. -->
@@ -63,9 +71,9 @@
                  (parallel to the pivot axis) and steers about a kingpin through the lower and
                  upper joints. The pin passes arm twist on to the hub (caster and wheel pitch),
                  which is how the off-centre shock's twisting load rolls the tire (§5.3.1). -->
-            <joint name="lbj_pin" type="hinge" pos="0.000 -0.030 0.058" axis="0.9956 0 0.0933" damping="0.0002"/>
+            <joint name="lbj_pin" type="hinge" pos="0.000 -0.030 0.058" axis="0.9781 0 0.2079" damping="0.0002"/>
             <joint name="kingpin" type="hinge" pos="0.000 -0.030 0.058" axis="-0.0607 -0.1518 0.9865" damping="0.0002"/>
-            <inertial pos="0 -0.024 0.088" mass="0.333" diaginertia="2.2e-4 1.6e-4 1.4e-4"/>
+            <inertial pos="0 -0.024 0.088" mass="0.100" diaginertia="6.6e-5 4.8e-5 4.2e-5"/>
             <geom type="capsule" fromto="0.000 -0.030 0.058 -0.004 -0.040 0.123" size="0.008" material="aluminium"/>
             <geom type="cylinder" fromto="0 -0.030 0.0885 0 -0.010 0.0885" size="0.016" material="aluminium"/>
             <geom type="capsule" fromto="0 -0.030 0.085 -0.040 -0.030 0.085" size="0.004" material="aluminium"/>
@@ -82,13 +90,13 @@
         </body>
       </body>
 
-      <!-- Upper A-arm, pivot axis pitched less steeply than the lower one (anti-dive). One rigid
+      <!-- Upper A-arm, pivot axis pitched as the lower one (anti-dive). One rigid
            body: it is light (50 g) and closes the loop at the upper ball joint, so a second
            segment would be a near-massless body between two stiff elements; its in-plane bending
            compliance (plastic legs and pivot bushings) is lumped at the pivots instead. Twist
            about the arm's own axis leaves the ball joint in place (a local mode only). -->
       <body name="uca">
-        <joint name="uca_pivot" class="pivot" pos="0.026 -0.128 0.121" axis="0.9954 0 0.0957"/>
+        <joint name="uca_pivot" class="pivot" pos="0.026 -0.128 0.121" axis="0.9781 0 0.2079"/>
         <joint name="uca_bend_inplane" class="arm" pos="0.000 -0.128 0.1185" axis="0 0 1"/>
         <inertial pos="-0.001 -0.085 0.120" mass="0.050" diaginertia="4.0e-5 1.2e-5 5.0e-5"/>
         <geom class="arm" fromto="0.026 -0.128 0.121 -0.004 -0.040 0.123" size="0.0035"/>

@@ -39,7 +39,7 @@
 
   <worldbody>
     <body name="wheel">
-      <inertial pos="0 0.004 0.0885" mass="0.408" diaginertia="1.4e-3 2.0e-3 1.4e-3"/>
+      <inertial pos="0 0.0025 0.0885" mass="0.641" diaginertia="2.2e-3 3.14e-3 2.2e-3"/>
       <geom name="tire" type="cylinder" fromto="0 -0.045 0.0885 0 0.045 0.0885" size="0.0915" material="foam"/>
       <geom name="rim" type="cylinder" fromto="0 -0.047 0.0885 0 0.047 0.0885" size="0.060" material="rim"/>
       <geom name="axle_bolt" type="capsule" fromto="0 -0.012 0.0885 0 0.055 0.0885" size="0.003" material="steel"/>

@@ -1,0 +1,68 @@
+"""The calibrated twin holds the seed's measured peaks it was fitted to (issue 3, seed §5.3.1).
+
+Each assertion is one of issue 3's targets with its tolerance, on the linearised friction-free
+twin with the short stinger and one bearing (as experiments/calibrate.py fits them). Targets the
+calibration does not reach (two of the three 10-20 Hz peaks, the suspension alone's 52 and 57 Hz)
+are not asserted; the closing note and experiments/calibrate.py's report list them.
+"""
+
+import numpy as np
+import pytest
+
+import rig
+from fbs.peaks import find_peaks, peak_frequencies
+from rig.checks import first_vertical_mode, linear_modes
+from rig.linear import measured_frf
+
+F = np.arange(1.0, 70.0, 0.05)
+ARM_TARGETS_HZ = (13.5, 14.7, 16.5)
+
+
+def hub_z(config, **options):
+    m = rig.build(config, friction=False, **options)
+    return m, measured_frf(m, outputs=["hub:z"], frequency_hz=F).response("hub:z", "loadcell")
+
+
+@pytest.fixture(scope="module")
+def car():
+    return hub_z("assembled", stinger="short")
+
+
+def test_first_vertical_mode_is_near_9_hz_and_heavily_damped(car):
+    f1, zeta, _ = first_vertical_mode(linear_modes(car[0]))
+    assert f1 == pytest.approx(9.0, rel=0.05)
+    assert 0.2 <= zeta <= 0.45
+
+
+def test_two_bearings_damp_the_first_vertical_mode_away():
+    """Seed Fig 86: with the second bearing the 9 Hz mode vanishes, the 10-20 Hz peaks stay."""
+    m1, H1 = hub_z("assembled", stinger="short")
+    m2, H2 = hub_z("assembled", stinger="short", bearings=2)
+    _, zeta1, _ = first_vertical_mode(linear_modes(m1))
+    _, zeta2, _ = first_vertical_mode(linear_modes(m2))
+    assert zeta2 > 1.5 * zeta1
+    assert not [p for p in peak_frequencies(F, H2) if 5.0 <= p <= 11.0]
+    arm1 = [p for p in peak_frequencies(F, H1) if 10.0 <= p <= 20.0]
+    arm2 = [p for p in peak_frequencies(F, H2) if 10.0 <= p <= 20.0]
+    assert len(arm2) == len(arm1) and np.allclose(arm2, arm1, rtol=0.02)
+
+
+def test_dominant_peak_is_near_45_hz_and_dominates(car):
+    peaks = find_peaks(F, car[1])
+    top = max(peaks, key=lambda p: p.magnitude_db)
+    assert 45.0 * 0.95 <= top.frequency_hz <= 48.0
+    level_15 = 20 * np.log10(abs(car[1][np.argmin(abs(F - 15.0))]))
+    assert top.magnitude_db - level_15 >= 10.0
+
+
+def test_every_10_20_hz_peak_is_one_of_the_seeds(car):
+    arm = [p for p in peak_frequencies(F, car[1]) if 10.0 <= p <= 20.0]
+    assert arm, "no peak in 10-20 Hz"
+    for p in arm:
+        assert min(abs(p / t - 1) for t in ARM_TARGETS_HZ) <= 0.05, f"{p:.2f} Hz is none of {ARM_TARGETS_HZ}"
+
+
+def test_suspension_alone_has_the_arm_mode_near_45_hz():
+    _, S = hub_z("suspension_only", support="stinger", stinger="short")
+    band = [p for p in peak_frequencies(F, S) if 30.0 <= p <= 60.0]
+    assert any(abs(p / 45.0 - 1) <= 0.05 for p in band), band
