@@ -1,0 +1,107 @@
+"""Time-domain check of the calibration: the frictional car against its friction-free twin.
+
+Issue 3 calibrates the friction-free twin (the stuck bearing replaced by a presliding spring and
+an equivalent viscous term, `rig.assembly.stick`) and asks for a time-domain confirmation. This
+drives the frictional car (Coulomb bearing friction, mu 0.013 for one bearing and 0.057 for two,
+seed §4.3) through the shaker and the short stinger with a stepped sine at a few force levels and
+compares the hub z accelerance per load-cell force with the twin's linearised one:
+
+* the first vertical mode (seed: a heavily damped hump near 9 Hz with one bearing, gone with
+  two, Figs 76-78 and 86);
+* the 10-20 Hz peaks and the dominant peak near 45 Hz, which involve little sprung-mass motion
+  and so should not depend on friction.
+
+At small levels the bearing sticks and the sprung mass hardly moves; at larger ones it slides
+for part of each cycle. (The axis runs to 70 Hz so that the dominant peak's prominence is
+measured on both sides.) The equivalent viscous term stands for one level only, so the hump's
+size depends on the level; its frequency and the other peaks should not.
+
+    python experiments/friction_check.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import rig
+from fbs.peaks import find_peaks
+from rig.excitation import SteppedSine
+from rig.linear import measured_frf
+from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.runner import stepped_sine
+from rig.store import StoredFRF, provenance, write_frfs
+
+#: Shaker force amplitudes (N). Below about 5 N the one-bearing car's bearing does not slide at all
+#: (its friction force is 1.47 N); at 20 N it slides for part of each cycle near 9 Hz; much more
+#: would lift the tire off the road (its static deflection is about 3 mm).
+LEVELS_N = (2.0, 10.0, 20.0)
+BEARINGS = (1, 2)
+OUTPUT = "hub:z"  # as experiments/calibrate.py fits (the unsprung accelerometer sits 20 mm inboard)
+
+
+def peaks(f, h, lo, hi):
+    return [round(p.frequency_hz, 2) for p in find_peaks(f, h, f_min=lo, f_max=hi)]
+
+
+def main(argv=None) -> int:
+    args = parse_study(study_parser(__doc__, "friction_check", df_hz=0.5), argv)
+    t0 = time.perf_counter()
+    summary: dict = {}
+    frfs, rows = {}, []
+    for bearings in BEARINGS:
+        twin = rig.build("assembled", stinger="short", bearings=bearings, friction=False)
+        exc0 = SteppedSine(f_min=4.0, f_max=70.0, df=args.df, level_n=LEVELS_N[0])
+        f = exc0.frequency_hz
+        H_twin = measured_frf(twin, outputs=[OUTPUT], frequency_hz=f).to("accelerance")
+        frfs[f"bearings_{bearings}/twin"] = H_twin
+        curves = [Curve(f, H_twin.response(OUTPUT, "loadcell"), "friction-free twin (linearised)")]
+        car = rig.build("assembled", stinger="short", bearings=bearings)
+        entry = {"twin_peaks_5_25_hz": peaks(f, H_twin.response(OUTPUT, "loadcell"), 5, 25),
+                 "twin_top_peak_30_60_hz": peaks(f, H_twin.response(OUTPUT, "loadcell"), 30, 60)}
+        for level in LEVELS_N:
+            print(f"{bearings} bearing(s), shaker {level} N ...", flush=True)
+            exc = SteppedSine(f_min=4.0, f_max=70.0, df=args.df, level_n=level, settle_cycles=30, settle_s=1.0, measure_cycles=10)
+            H = stepped_sine(car, exc, input="shaker", outputs=[OUTPUT], quantity="accelerance", progress=True)
+            frfs[f"bearings_{bearings}/level_{level}_n"] = H
+            h, ht = H.response(OUTPUT, "loadcell"), H_twin.response(OUTPUT, "loadcell")
+            band = (f >= 5.0) & (f <= 25.0)
+            entry[f"level_{level}_n"] = {
+                "peaks_5_25_hz": peaks(f, h, 5, 25),
+                "top_peak_30_60_hz": peaks(f, h, 30, 60),
+                "max_db_offset_5_25_hz": float(np.max(np.abs(20 * np.log10(np.abs(h[band]) / np.abs(ht[band]))))),
+                "max_db_offset_30_60_hz": float(np.max(np.abs(20 * np.log10(np.abs(h[f >= 30]) / np.abs(ht[f >= 30]))))),
+            }
+            curves.append(Curve(f, h, f"frictional, shaker {level} N", "--"))
+        summary[f"bearings_{bearings}"] = entry
+        bode_figure(args.out / f"bearings_{bearings}.png", curves,
+                    title=f"Assembled, short stinger, {bearings} bearing(s): frictional car vs friction-free twin",
+                    ylabel="hub z accelerance (1/kg)")
+        for level in LEVELS_N:
+            e = entry[f"level_{level}_n"]
+            rows.append((f"{bearings} bearing(s), {level} N: peaks 5-25 Hz (Hz)",
+                         "~9 (1 bearing), 13.5, 14.7, 16.5" if bearings == 1 else "13.5, 14.7, 16.5",
+                         ", ".join(map(str, e["peaks_5_25_hz"])) or "none",
+                         f"twin {', '.join(map(str, entry['twin_peaks_5_25_hz'])) or 'none'}; max offset {e['max_db_offset_5_25_hz']:.1f} dB"))
+            rows.append((f"{bearings} bearing(s), {level} N: peaks 30-60 Hz (Hz)", "near 45",
+                         ", ".join(map(str, e["top_peak_30_60_hz"])) or "none",
+                         f"twin {', '.join(map(str, entry['twin_top_peak_30_60_hz']))}; max offset {e['max_db_offset_30_60_hz']:.2f} dB"))
+    summary["wall_s"] = time.perf_counter() - t0
+    write_summary(args.out, summary)
+    write_frfs(args.out / "frfs.h5", {k: StoredFRF(v, provenance=provenance({"run": k, "method": "stepped sine" if "level" in k else "linearised"}))
+                                      for k, v in frfs.items()})
+    if args.rerun:
+        from rig.viewer import save_frfs
+
+        save_frfs(args.rerun, frfs)
+    write_report(args.out, "Frictional car against the friction-free twin (time domain)", rows,
+                 notes="Shaker-driven stepped sine through the short stinger, hub z accelerance per load-cell force; "
+                       "peaks: `fbs.peaks.find_peaks`. Regenerate: `python experiments/friction_check.py`.")
+    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
