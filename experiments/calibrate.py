@@ -16,7 +16,8 @@ bearing unless said otherwise. Stages:
    76 and 84; the stock tire alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
    assembled peaks at 13.5, 14.7 and 16.5 Hz (Figs 81-84); the suspension alone on the stinger
    peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the largest
-   bearing share below 25 Hz) at 9 Hz with damping ratio 0.3 (Figs 76-78). During the search the foam is refitted with the closed-form
+   bearing share below 25 Hz) at 9 Hz, showing as a hump of the FRF (a peak of 1 dB prominence
+   in 7-11 Hz; Figs 76-78). During the search the foam is refitted with the closed-form
    single-mass tire (fast); stage 1 then refits it exactly and the report uses that.
 3. **Report** both eigenvalues and FRF peaks next to the seed.
 
@@ -56,7 +57,9 @@ TIRE_TARGETS_HZ = {"stock": 47.3, "soft": 39.8}
 #: The soft tire's static curve and tread are the stock's times (39.8 / 47.3)^2 (tire_soft.xml).
 SOFT_TIRE_FACTOR = (TIRE_TARGETS_HZ["soft"] / TIRE_TARGETS_HZ["stock"]) ** 2
 FIRST_MODE_HZ = 9.0
-FIRST_MODE_ZETA = 0.3
+#: The first vertical mode must also show as a hump of the FRF (seed Figs 76-78: heavily damped
+#: but visible, with a slight phase shift): a peak of at least 1 dB prominence in this band (Hz).
+FIRST_PEAK_BAND_HZ = (7.0, 11.0)
 DOMINANT_PEAK_HZ = 46.5
 DOMINANCE_DB = 10.0
 SUSPENSION_PEAKS_HZ = (45.0, 52.0, 57.0)
@@ -226,8 +229,9 @@ def vertical_cost(r: dict) -> float:
         e = (top[0] / DOMINANT_PEAK_HZ - 1) ** 2 + 0.01 * max(0.0, DOMINANCE_DB - (top[1] - r["level_15_hz_db"])) ** 2
     e += _match(r["suspension_peaks"], SUSPENSION_PEAKS_HZ, 30.0, 60.0)
     e += _match(r["assembled_peaks"], ARM_TARGETS_HZ, 10.0, 20.0)
-    f1, z1, _ = first_vertical_mode(r["modes"])
-    return e + FIRST_MODE_WEIGHT * ((f1 / FIRST_MODE_HZ - 1) ** 2 + 0.3 * (z1 - FIRST_MODE_ZETA) ** 2)
+    f1, _, _ = first_vertical_mode(r["modes"])
+    e += FIRST_MODE_WEIGHT * _match(r["assembled_peaks"], (FIRST_MODE_HZ,), *FIRST_PEAK_BAND_HZ)
+    return e + FIRST_MODE_WEIGHT * (f1 / FIRST_MODE_HZ - 1) ** 2
 
 
 def fit_vertical(cal: Calibration, max_evaluations: int, best_file: Path | None = None, start: dict | None = None) -> dict:
@@ -315,7 +319,7 @@ def main(argv=None) -> int:
             cal.data["provenance"]["shock_seal"] = cal.data["provenance"]["bearing"] = (
                 "experiments/calibrate.py stage 2: Nelder-Mead on the linearised twin against the dominant assembled peak "
                 f"({DOMINANT_PEAK_HZ} Hz), the assembled peaks {ARM_TARGETS_HZ} Hz, the suspension-alone peaks "
-                f"{SUSPENSION_PEAKS_HZ} Hz and the first vertical mode ({FIRST_MODE_HZ} Hz, damping ratio {FIRST_MODE_ZETA}, "
+                f"{SUSPENSION_PEAKS_HZ} Hz and the first vertical mode ({FIRST_MODE_HZ} Hz, as a mode and as a peak, "
                 f"weight {FIRST_MODE_WEIGHT}); two bearings scale the bearing terms by 0.057 / 0.013"
             )
             cal.data["provenance"]["corner"] = (
@@ -362,7 +366,8 @@ def main(argv=None) -> int:
         ("stock tire alone peak (Hz)", 47.3, summary["tire_stock"]["peak_hz"], rel_dev(summary["tire_stock"]["peak_hz"], 47.3)),
         ("soft tire alone peak (Hz)", 39.8, summary["tire_soft"]["peak_hz"], rel_dev(summary["tire_soft"]["peak_hz"], 39.8)),
         ("first vertical mode, 1 bearing (Hz)", FIRST_MODE_HZ, round(one["first_vertical_mode_hz"], 2), rel_dev(one["first_vertical_mode_hz"], FIRST_MODE_HZ)),
-        ("its damping ratio", FIRST_MODE_ZETA, round(one["first_vertical_damping_ratio"], 3), ""),
+        ("its damping ratio", "heavily damped", round(one["first_vertical_damping_ratio"], 3), ""),
+        ("its peak, 7-11 Hz (Hz)", "near 9 (a hump, Figs 76-78)", [x for x in one["hub_peaks_hz"] if FIRST_PEAK_BAND_HZ[0] <= x <= FIRST_PEAK_BAND_HZ[1]] or "none", ""),
         ("first vertical mode, 2 bearings (Hz)", "vanishes", round(two["first_vertical_mode_hz"], 2),
          f"damping ratio {two['first_vertical_damping_ratio']:.3f}"),
         ("dominant assembled peak (Hz)", "near 45", round(top[0], 2), f"{top[1] - result['level_15_hz_db']:.1f} dB above the 15 Hz level"),
