@@ -40,6 +40,7 @@ RUNS = {
     "assembled_plastic_stinger": ("assembled", dict(stinger="plastic"), ("hub:z", "sprung:z")),
     "assembled_wire": ("assembled", dict(excitation="wire"), ("hub:z", "sprung:z")),
     "assembled_two_bearings": ("assembled", dict(stinger="short", bearings=2), ("hub:z", "sprung:z")),
+    "assembled_stiff_spring": ("assembled", dict(stinger="short", spring_rate_n_per_m=1538.0), ("hub:z", "sprung:z")),
     "tire_alone_stock": ("tire_only", dict(tire="stock"), ("hub:z",)),
     "tire_alone_soft": ("tire_only", dict(tire="soft"), ("hub:z",)),
     "suspension_alone": ("suspension_only", dict(support="stinger", stinger="short"), ("hub:z", "sprung:z")),
@@ -145,6 +146,10 @@ def main(argv=None) -> int:
         "tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_stock")), 20, 60),
         "soft_tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_soft")), 20, 60),
         "suspension_alone_peaks_hz": in_band(peak_frequencies(f, acc("suspension_alone")), 20, 60),
+        "stiff_spring_max_db_change": {
+            band: float(np.max(np.abs(20 * np.log10(np.abs(acc("assembled_stiff_spring")[sel] / acc("assembled_short_stinger")[sel])))))
+            for band, sel in (("5_10_hz", (f >= 5) & (f < 10)), ("10_20_hz", (f >= 10) & (f <= 20)), ("20_60_hz", f > 20))
+        },
         "arm_phase_split_deg": {
             "lca_front_back_near_chassis_z_5_60_hz": phase_split_deg(short, "lca_chassis_front", "lca_chassis_back", "z", 5, 60, f),
             "lca_front_back_near_hub_z_14_60_hz": phase_split_deg(short, "lca_hub_front", "lca_hub_back", "z", 14, 60, f),
@@ -187,6 +192,16 @@ def main(argv=None) -> int:
         ("stock tire alone (Hz)", 47.3, summary["tire_alone_peak_hz"], ""),
         ("soft tire alone (Hz)", 39.8, summary["soft_tire_alone_peak_hz"], ""),
         ("suspension alone 20-60 Hz (Hz)", SEED["suspension_alone_peaks_hz"], summary["suspension_alone_peaks_hz"] or "none", ""),
+        ("stiff spring 1538 N/m: largest hub z change 5-10 / 10-20 / 20-60 Hz (dB)", "only in 10-20 Hz (Figs 99-102)",
+         " / ".join(f"{summary['stiff_spring_max_db_change'][b]:.2f}" for b in ("5_10_hz", "10_20_hz", "20_60_hz")), ""),
+        ("arm phase: lower arm front vs back near the chassis, z, 5-60 Hz (deg)", "in phase (Fig 88)",
+         round(summary["arm_phase_split_deg"]["lca_front_back_near_chassis_z_5_60_hz"], 1), "largest split"),
+        ("arm phase: lower arm front vs back near the hub, z, 14-60 Hz (deg)", "slight split above 14 Hz (Fig 89)",
+         round(summary["arm_phase_split_deg"]["lca_front_back_near_hub_z_14_60_hz"], 1), "largest split"),
+        ("arm phase: upper vs lower arm near the chassis, x, 5-60 Hz (deg)", "out of phase (Fig 91)",
+         round(summary["arm_phase_split_deg"]["uca_lca_near_chassis_x_5_60_hz"], 1), "largest split"),
+        ("arm phase: upper vs lower arm near the hub, x, 5-60 Hz (deg)", "in phase except 20-30 Hz (Fig 92)",
+         round(summary["arm_phase_split_deg"]["uca_lca_near_hub_x_5_60_hz"], 1), "largest split"),
     ]
     write_report(args.out, "Rig validation (seed §5.3.1) on the virtual rig", rows,
                  notes="Linearised measured FRFs of the friction-free twin. Regenerate: `python experiments/rig_validation.py`.")
