@@ -46,6 +46,11 @@ def peaks(f, h, lo, hi):
     return [round(p.frequency_hz, 2) for p in find_peaks(f, h, f_min=lo, f_max=hi)]
 
 
+def max_db_offset(h, reference, where) -> float:
+    """Largest |20 log10 |h / reference|| (dB) over the lines selected by ``where``."""
+    return float(np.max(np.abs(20 * np.log10(np.abs(h[where]) / np.abs(reference[where])))))
+
+
 def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "friction_check", df_hz=0.5), argv)
     t0 = time.perf_counter()
@@ -53,26 +58,26 @@ def main(argv=None) -> int:
     frfs, rows = {}, []
     for bearings in BEARINGS:
         twin = rig.build("assembled", stinger="short", bearings=bearings, friction=False)
-        exc0 = SteppedSine(f_min=4.0, f_max=70.0, df=args.df, level_n=LEVELS_N[0])
-        f = exc0.frequency_hz
+        excitations = {level: SteppedSine(f_min=4.0, f_max=70.0, df=args.df, level_n=level, settle_cycles=30, settle_s=1.0,
+                                          measure_cycles=10) for level in LEVELS_N}
+        f = excitations[LEVELS_N[0]].frequency_hz
         H_twin = measured_frf(twin, outputs=[OUTPUT], frequency_hz=f).to("accelerance")
         frfs[f"bearings_{bearings}/twin"] = H_twin
-        curves = [Curve(f, H_twin.response(OUTPUT, "loadcell"), "friction-free twin (linearised)")]
+        ht = H_twin.response(OUTPUT, "loadcell")
+        curves = [Curve(f, ht, "friction-free twin (linearised)")]
         car = rig.build("assembled", stinger="short", bearings=bearings)
-        entry = {"twin_peaks_5_25_hz": peaks(f, H_twin.response(OUTPUT, "loadcell"), 5, 25),
-                 "twin_top_peak_30_60_hz": peaks(f, H_twin.response(OUTPUT, "loadcell"), 30, 60)}
-        for level in LEVELS_N:
+        entry = {"twin_peaks_5_25_hz": peaks(f, ht, 5, 25), "twin_top_peak_30_60_hz": peaks(f, ht, 30, 60)}
+        low, high = (f >= 5.0) & (f <= 25.0), f >= 30.0
+        for level, exc in excitations.items():
             print(f"{bearings} bearing(s), shaker {level} N ...", flush=True)
-            exc = SteppedSine(f_min=4.0, f_max=70.0, df=args.df, level_n=level, settle_cycles=30, settle_s=1.0, measure_cycles=10)
             H = stepped_sine(car, exc, input="shaker", outputs=[OUTPUT], quantity="accelerance", progress=True)
             frfs[f"bearings_{bearings}/level_{level}_n"] = H
-            h, ht = H.response(OUTPUT, "loadcell"), H_twin.response(OUTPUT, "loadcell")
-            band = (f >= 5.0) & (f <= 25.0)
+            h = H.response(OUTPUT, "loadcell")
             entry[f"level_{level}_n"] = {
                 "peaks_5_25_hz": peaks(f, h, 5, 25),
                 "top_peak_30_60_hz": peaks(f, h, 30, 60),
-                "max_db_offset_5_25_hz": float(np.max(np.abs(20 * np.log10(np.abs(h[band]) / np.abs(ht[band]))))),
-                "max_db_offset_30_60_hz": float(np.max(np.abs(20 * np.log10(np.abs(h[f >= 30]) / np.abs(ht[f >= 30]))))),
+                "max_db_offset_5_25_hz": max_db_offset(h, ht, low),
+                "max_db_offset_30_60_hz": max_db_offset(h, ht, high),
             }
             curves.append(Curve(f, h, f"frictional, shaker {level} N", "--"))
         summary[f"bearings_{bearings}"] = entry

@@ -6,6 +6,9 @@ calibration does not reach (two of the three 10-20 Hz peaks, the suspension alon
 are not asserted; the closing note and experiments/calibrate.py's report list them.
 """
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -14,8 +17,8 @@ from fbs.peaks import find_peaks, peak_frequencies
 from rig.checks import first_vertical_mode, linear_modes
 from rig.linear import measured_frf
 
-F = np.arange(1.0, 70.0, 0.05)
-ARM_TARGETS_HZ = (13.5, 14.7, 16.5)
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "experiments"))
+from calibrate import ARM_TARGETS_HZ, FIRST_PEAK_BAND_HZ, FIT_AXIS_HZ as F  # noqa: E402  the targets it fits
 
 
 def hub_z(config, **options):
@@ -33,21 +36,23 @@ def test_first_vertical_mode_is_near_9_hz_heavily_damped_and_shows(car):
     f1, zeta, _ = first_vertical_mode(linear_modes(car[0]))
     assert f1 == pytest.approx(9.0, rel=0.05)
     assert 0.15 <= zeta <= 0.45
-    hump = [p for p in peak_frequencies(F, car[1]) if 7.0 <= p <= 11.0]
+    lo, hi = FIRST_PEAK_BAND_HZ
+    hump = [p for p in peak_frequencies(F, car[1]) if lo <= p <= hi]
     assert len(hump) == 1 and hump[0] == pytest.approx(9.0, rel=0.1)
 
 
-def test_two_bearings_damp_the_first_vertical_mode_away():
+def test_two_bearings_damp_the_first_vertical_mode_away(car):
     """Seed Fig 86: with the second bearing the 9 Hz hump vanishes, the 10-20 Hz peaks stay. The
     twin's bearing terms scale with the friction force, so the mode is more damped (measured:
     damping ratio 0.281 -> 0.342) and its hump drops below the 1 dB peak threshold."""
-    m1, H1 = hub_z("assembled", stinger="short")
+    m1, H1 = car
     m2, H2 = hub_z("assembled", stinger="short", bearings=2)
     _, zeta1, _ = first_vertical_mode(linear_modes(m1))
     _, zeta2, _ = first_vertical_mode(linear_modes(m2))
     assert zeta2 > zeta1
-    assert [p for p in peak_frequencies(F, H1) if 7.0 <= p <= 11.0]  # the hump is there with one bearing
-    assert not [p for p in peak_frequencies(F, H2) if 5.0 <= p <= 11.0]
+    lo, hi = FIRST_PEAK_BAND_HZ
+    assert [p for p in peak_frequencies(F, H1) if lo <= p <= hi]  # the hump is there with one bearing
+    assert not [p for p in peak_frequencies(F, H2) if 5.0 <= p <= hi]
     arm1 = [p for p in peak_frequencies(F, H1) if 10.0 <= p <= 20.0]
     arm2 = [p for p in peak_frequencies(F, H2) if 10.0 <= p <= 20.0]
     assert len(arm2) == len(arm1) and np.allclose(arm2, arm1, rtol=0.02)
