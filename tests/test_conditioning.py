@@ -85,12 +85,14 @@ def test_truncated_pinv_cutoff_and_rank():
 
 @pytest.mark.parametrize("seed", range(5))
 def test_extended_interface_needs_the_truncated_inverse(seed):
-    """The extended interface matrix is singular by construction: LU may fail on it, while
-    the default truncated SVD is exact on every draw."""
+    """The extended interface matrix is singular by construction (condition number above
+    1e13 on every line, so the truncation drops directions), while the default truncated SVD is
+    exact on every draw. Plain LU (``rcond=None``) is not asserted either way: whether rounding
+    leaves an exact zero pivot depends on the BLAS kernel (it raised on one machine here and
+    returned a 1e-14 answer on another)."""
     A, B, C, iface = random_pair(seed, 4, 3, 5)
     ext = [l for l in B.outputs if l not in iface][:3]
-    got = fbs.decouple(C, B, interface=iface, extended=ext)
+    got, info = fbs.decouple(C, B, interface=iface, extended=ext, return_diagnostics=True)
     assert rel_error(got, A) < 1e-10
-    if seed == 0:
-        with pytest.raises(np.linalg.LinAlgError):
-            fbs.decouple(C, B, interface=iface, extended=ext, rcond=None)
+    assert np.all(info.condition_number > 1e13)
+    assert np.all(info.rank < info.singular_values.shape[1])
