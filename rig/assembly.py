@@ -216,8 +216,15 @@ def _add_spatial(spec, name, sites, *, stiffness, damping=0.0, springlength=None
 
 
 #: Coil-over length change per unit of hub travel relative to the sprung mass, at the design
-#: pose: 0.824, measured from the linearised assembled car (d len:coilover / d(hub z - sprung z)).
-MOTION_RATIO = 0.824
+#: pose, along the reduced twin's linkage shape: `rig.checks.motion_ratio()` measures 0.727
+#: (tests/test_rig_model.py guards this copy). About the lever ratio of the shock mount, 88 of
+#: the arm's 120 mm, times the shock's 11 deg lean. It places the normal damper at the wheel.
+MOTION_RATIO = 0.727
+#: The emptied shock's residual viscous damping at the shock (N s/m; its dry seal is a separate
+#: element, `_add_shock_seal`). Chosen: 2 % of the normal damper as the calibration first set
+#: it, with a motion ratio of 0.824 later found stale (17.6 / 0.824^2 * 0.02); kept at that
+#: value because the calibrated seal and bearing terms were fitted with it.
+EMPTIED_SHOCK_DAMPING_N_S_PER_M = 0.5184
 
 # ----------------------------------------------------------------------------- assembly
 def _attach(parent_body: mujoco.MjsBody, child: mujoco.MjSpec, body: str, prefix: str, pos=(0, 0, 0), quat=(1, 0, 0, 0)):
@@ -250,10 +257,10 @@ def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     coil = corner.tendon("coilover")
     coil.stiffness = [options["spring_rate_n_per_m"], 0.0, 0.0]
     # Damping at the shock: "normal" reproduces the seed's c_s = 17.6 N s/m at the wheel
-    # (Table 4) through the motion ratio (17.6 / MR^2 at the shock); "emptied" leaves seal
-    # friction only, taken as 2 % of that.
-    c_normal = 17.6 / MOTION_RATIO**2
-    coil.damping = [c_normal if options["damper"] == "normal" else 0.02 * c_normal, 0.0, 0.0]
+    # (Table 4) through the motion ratio (17.6 / MR^2 at the shock); "emptied" leaves the
+    # seal's friction (the shock seal element) and a small residual viscous term.
+    c_shock = 17.6 / MOTION_RATIO**2 if options["damper"] == "normal" else EMPTIED_SHOCK_DAMPING_N_S_PER_M
+    coil.damping = [c_shock, 0.0, 0.0]
     # Free length: the design-pose length plus the static compression for the sprung load
     # (refined by the settle loop in build()).
     L_design = float(np.linalg.norm(_site_pos(corner, "shock_top") - _site_pos(corner, "shock_bottom")))

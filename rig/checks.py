@@ -152,27 +152,26 @@ def _damping(m: mujoco.MjModel, d: mujoco.MjData, eps: float = 1e-6) -> np.ndarr
     return C
 
 
-def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
-    """The seed's two-mass model as a limit of the twin (issue 3: the reduced-model check).
+def _quarter_car_twin() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The reduced twin: ``assembled`` with ``reduction="quarter_car"`` (rigid arms, steering
+    and wheel spin locked), the normal damper, friction-free, its bearing terms removed, and
+    its settled state."""
+    from .assembly import _id, settled_data
 
-    The twin: ``assembled`` with ``reduction="quarter_car"`` (rigid arms, steering and wheel
-    spin locked) and the normal damper, friction-free, its bearing terms removed, linearised (the foam tire is linear about its static point). The two-mass
-    model's parameters come from the twin's parts, not from its FRF: the linkage's static shape
-    under a hub force with the plate held (a Rayleigh reduction) gives the wheel rate, the
-    suspension damping at the wheel and the unsprung mass with its coupling to the sprung one;
-    the tire is its static tangent in parallel with its Maxwell branch (spring, damper and the
-    1 g foam nodes).
-    """
-    from .assembly import _id, _tendon_ids, settled_data
-
-    f = np.asarray(frequency_hz, float)
     m = build("assembled", excitation="virtual", reduction="quarter_car", damper="normal", friction=False)
     bearing = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
     m.jnt_stiffness[bearing] = 0.0
     m.dof_damping[m.jnt_dofadr[bearing]] = 0.0
-    d = settled_data(m)
-    twin = linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, data=d)
+    return m, settled_data(m)
 
+
+def _linkage_shape(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """(stiffness K without the tire's vertical path, the linkage's static shape under a hub z
+    force with the plate held scaled to unit hub z, the tire's foam-node DOFs) of the reduced
+    twin: the Rayleigh shape of the two-mass model."""
+    from .assembly import _id, _tendon_ids
+
+    bearing = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
     # The car without its tire's road forces: the tire's tendons and nodes set aside.
     tire_dofs = [m.jnt_dofadr[_id(m, mujoco.mjtObj.mjOBJ_JOINT, f"tire/foam_{s}")] for s in ("left", "right")]
     # The tire's vertical path is the two-mass model's tire; the tread's fore-aft and lateral
@@ -184,18 +183,63 @@ def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
     bare.tendon_damping[tire_tendons] = 0.0
     bare.opt.gravity[:] = 0.0  # the static preload stays in the tire's tangent, not here
     K = _stiffness(bare, d)
+    jac = _hub_jacobian(m, d)
+    # Linkage shape: unit hub z with the plate held; the foam nodes ride with their wheel.
+    free = [k for k in range(m.nv) if k not in (m.jnt_dofadr[bearing], *tire_dofs)]
+    shape = np.zeros(m.nv)
+    shape[free] = np.linalg.solve(K[np.ix_(free, free)], jac[2, free])
+    return K, shape / (jac[2] @ shape), tire_dofs
+
+
+def _hub_jacobian(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    from .assembly import _id
+
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jac, None, _id(m, mujoco.mjtObj.mjOBJ_SITE, "corner/hub"))
+    return jac
+
+
+def motion_ratio() -> float:
+    """Coil-over length change per unit hub travel relative to the sprung mass, along the
+    reduced twin's linkage shape at the design pose (`rig.assembly.MOTION_RATIO` records it)."""
+    from .assembly import _id
+
+    m, d = _quarter_car_twin()
+    _, shape, _ = _linkage_shape(m, d)
+    t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
+    work = mujoco.MjData(m)
+    eps = 1e-6
+
+    def length(sign):
+        work.qpos[:] = d.qpos
+        mujoco.mj_integratePos(m, work.qpos, sign * eps * shape, 1.0)
+        mujoco.mj_forward(m, work)
+        return work.ten_length[t]
+
+    return float(abs(length(1.0) - length(-1.0)) / (2 * eps))
+
+
+def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
+    """The seed's two-mass model as a limit of the twin (issue 3: the reduced-model check).
+
+    The twin: ``assembled`` with ``reduction="quarter_car"`` (rigid arms, steering and wheel
+    spin locked) and the normal damper, friction-free, its bearing terms removed, linearised (the foam tire is linear about its static point). The two-mass
+    model's parameters come from the twin's parts, not from its FRF: the linkage's static shape
+    under a hub force with the plate held (a Rayleigh reduction) gives the wheel rate, the
+    suspension damping at the wheel and the unsprung mass with its coupling to the sprung one;
+    the tire is its static tangent in parallel with its Maxwell branch (spring, damper and the
+    1 g foam nodes).
+    """
+    from .assembly import _id, _tendon_ids
+
+    f = np.asarray(frequency_hz, float)
+    m, d = _quarter_car_twin()
+    bearing = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
+    twin = linear_frf(m, inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f, data=d)
+    K, shape, tire_dofs = _linkage_shape(m, d)
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
     C = _damping(m, d)
-    hub = _id(m, mujoco.mjtObj.mjOBJ_SITE, "corner/hub")
-    jac = np.zeros((3, m.nv))
-    mujoco.mj_jacSite(m, d, jac, None, hub)
-    # Linkage shape: unit hub z with the plate held; the foam nodes ride with their wheel.
-    free = [k for k in range(m.nv) if k not in (m.jnt_dofadr[bearing], *tire_dofs)]
-    Kf = K[np.ix_(free, free)]
-    shape = np.zeros(m.nv)
-    shape[free] = np.linalg.solve(Kf, jac[2, free])
-    shape /= jac[2] @ shape
     rigid = np.zeros(m.nv)
     rigid[m.jnt_dofadr[bearing]] = 1.0
     Phi = np.stack([rigid, shape], axis=1)  # coordinates: plate z, hub z relative to the plate

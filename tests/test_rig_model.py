@@ -13,7 +13,7 @@ import rig
 from fbs.peaks import find_peaks, peak_frequencies
 from rig.assembly import BEARING_MU, ConfigError, bearing_normal_load, load_calibration, settled_data
 from rig.linear import LabelError, linearize
-from rig.checks import hub_additivity, reduced_quarter_car
+from rig.checks import hub_additivity, motion_ratio, reduced_quarter_car
 from rig.press import eq141_force_n, press_test
 
 HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]  # what the wheel bearing transmits
@@ -166,7 +166,7 @@ def _stiff_steering():
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
     give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
-    calibrated car max 4.2e-4, hub z 5.1e-5; with stiff steering max 4.3e-4, hub z 6.5e-5. This holds because each side's static interface
+    calibrated car max 3.9e-4, hub z 5.1e-5; with stiff steering max 4.3e-4, hub z 6.5e-5. This holds because each side's static interface
     moment is a couple of fixed forces on the axle line (rig.assembly._add_dead_load): a fixed
     moment instead left a spurious spin torque under camber and steer and made it 5e-2 / 2e-3.
     An interface that misses DOFs (z only) is far off."""
@@ -330,11 +330,24 @@ def test_mode_visibility_estimates_a_dominant_modes_peak():
     assert all(q.peak_receptance_m_per_n < 0.2 * top.peak_receptance_m_per_n for q in modes if q is not top)
 
 
+def test_motion_ratio_is_the_linkages_and_puts_table_4s_damping_at_the_wheel():
+    """The normal damper is set at the shock as 17.6 N s/m (Table 4's c_s) over the motion
+    ratio squared; with the ratio the linkage has, the reduced twin's Rayleigh damping at the
+    wheel is Table 4's (a stale 0.824 once gave 13.9 N s/m). The ratio is of the order of the
+    shock mount's lever on the lower arm, 88 / 120 mm."""
+    ratio = motion_ratio()
+    assert rig.assembly.MOTION_RATIO == pytest.approx(ratio, rel=2e-3)
+    assert ratio == pytest.approx(88.0 / 120.0, rel=0.05)  # the mount's lever, the lean aside
+    r = reduced_quarter_car(np.array([10.0]))
+    # The wheel also sees the arm joints' and the ball joints' small damping: within 3 %.
+    assert r.parameters["wheel_damping_n_s_per_m"] == pytest.approx(17.6, rel=3e-2)
+
+
 def test_reduced_twin_is_the_two_mass_quarter_car():
     """Rigid arms, steering and spin locked, linear tire, no friction: the twin is the seed's
     two-mass model (Table 4, §5.2.2) with parameters read off its parts (rig.checks). Measured
-    (experiments/model_checks.py): hop peak 42.52 vs 42.52 Hz (-0.01 %), receptance within
-    0.50 % to 70 Hz; Rayleigh masses 1.279 / 0.866 kg against Table 4's 1.257 / 0.848 kg (the
+    (experiments/model_checks.py): hop peak 43.09 Hz in both, receptance within 0.36 % to
+    70 Hz; Rayleigh masses 1.279 / 0.866 kg against Table 4's 1.257 / 0.848 kg (the
     anti-dive path's fore-aft motion adds to both)."""
     f = np.arange(1.0, 70.0, 0.05)
     r = reduced_quarter_car(f)
@@ -351,7 +364,7 @@ def test_reduced_twin_is_the_two_mass_quarter_car():
     # mass exceeds Table 4's by up to tan^2 = 4.5 %, never by more.
     assert 0.848 * (1 - 2e-2) <= r.parameters["unsprung_mass_kg"] <= 0.848 * (1 + np.tan(np.radians(12.0)) ** 2)
     # Not a tautology: the compliant twin (arm, steer and spin modes in band) is more than ten
-    # times as far from the two-mass model as the reduced twin (measured: 9.9 % against 0.50 %).
+    # times as far from the two-mass model as the reduced twin (measured: 9.6 % against 0.36 %).
     full = rig.linear_frf(rig.build("assembled", excitation="virtual", damper="normal", friction=False),
                           inputs=["hub:z"], outputs=["hub:z"], frequency_hz=f)
     assert (np.abs(full.H - r.two_dof.H)[:, 0, 0] / np.abs(r.two_dof.H[:, 0, 0])).max() > 10 * err.max()
