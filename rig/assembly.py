@@ -369,7 +369,10 @@ def _add_tire(spec: mujoco.MjSpec, variant: str, free: bool, calib: dict, scales
         j.type = mujoco.mjtJoint.mjJNT_HINGE
         j.pos = list(WHEEL_CENTRE)
         j.axis = [0.0, 1.0, 0.0]
-        j.damping = [1e-5, 0.0, 0.0]
+        # No bearing drag (tire_*.xml: no resistance to spin, as on a real wheel). A drag here
+        # would also belong to neither subsystem: the tire alone and the suspension alone
+        # coupled on the hub would lose it (a 1e-5 N m s/rad drag broke additivity by 2.7e-4).
+        j.damping = [0.0, 0.0, 0.0]
     road = spec.body("road")
 
     def anchor(name, pos):

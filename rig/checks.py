@@ -90,10 +90,13 @@ class Additivity:
         return np.abs(self.coupled.H - self.assembled.H).max(axis=0) / np.abs(self.assembled.H).max(axis=0)
 
 
-def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-5) -> Additivity:
+def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-4) -> Additivity:
     """Linearised tire alone (dead load) + suspension alone (dead load), coupled on the full hub
     interface, against the linearised assembled car with the same tire (receptances); ``eps``
-    is the linearisation's finite-difference step."""
+    is the linearisation's finite-difference step. The default 1e-4 is the step with the least
+    finite-difference noise (`experiments/model_checks.py` prints 1e-7 to 1e-4): 1e-5 leaves
+    round-off that shows as 3e-4 at the sharp steer / spin resonances, while 1e-4 stays inside
+    a ramp of the tire's piecewise-linear static curve (the nearest kink is 0.2 mm away)."""
     hub = list(HUB_INTERFACE)
     outs = hub + ["sprung:z"]
     A = build("assembled", excitation="virtual", friction=False, tire=tire)

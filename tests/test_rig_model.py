@@ -165,8 +165,10 @@ def _stiff_steering():
 
 def test_substructures_add_up_on_the_full_hub_interface():
     """Tire alone + suspension alone, coupled on the five DOFs the wheel bearing transmits,
-    give the assembled car (linearised, exact data). Measured (experiments/model_checks.py):
-    calibrated car max 3.9e-4, hub z 5.1e-5; with stiff steering max 4.3e-4, hub z 6.5e-5. This holds because each side's static interface
+    give the assembled car (linearised, exact data). Measured on this test's axis: the
+    calibrated car max 3.3e-5, hub z 2.1e-7; with stiff steering max 4.3e-6, hub z 4.0e-7. It
+    took removing the wheel bearing's drag, which neither subsystem holds (2.7e-4 with it), and
+    the linearisation step of least noise (rig.checks.hub_additivity). This holds because each side's static interface
     moment is a couple of fixed forces on the axle line (rig.assembly._add_dead_load): a fixed
     moment instead left a spurious spin torque under camber and steer and made it 5e-2 / 2e-3.
     An interface that misses DOFs (z only) is far off."""
@@ -175,14 +177,14 @@ def test_substructures_add_up_on_the_full_hub_interface():
         cal.changed()
         check = hub_additivity(f)
     err, YA, YT, YS = check.error, check.assembled, check.tire, check.suspension
-    assert err.max() < 1e-3
-    assert err[2, 2] < 1e-4  # hub z
+    assert err.max() < 2e-5
+    assert err[2, 2] < 2e-6  # hub z
     z_only = fbs.couple(YT.select(["hub:z"], ["hub:z"]), YS.select(None, ["hub:z"]).select(["hub:z", "sprung:z"], None), interface=["hub:z"])
     z_err = np.abs(z_only.response("hub:z", "hub:z") - YA.response("hub:z", "hub:z")).max() / np.abs(YA.response("hub:z", "hub:z")).max()
     assert z_err > 10 * err[2, 2]
     calibrated = hub_additivity(f).error
-    assert calibrated.max() < 1e-3
-    assert calibrated[2, 2] < 1e-4
+    assert calibrated.max() < 1e-4
+    assert calibrated[2, 2] < 2e-6
 
 
 def test_halving_the_timestep_moves_no_in_band_mode_or_peak_more_than_0p2_percent():
