@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -848,15 +849,19 @@ def compile_with_settled_key(spec: mujoco.MjSpec) -> mujoco.MjModel:
     return spec.compile()
 
 
-def build(config: str, **overrides) -> mujoco.MjModel:
+def build(config: str, *, spec_edit: Callable[[mujoco.MjSpec], None] | None = None, **overrides) -> mujoco.MjModel:
     """Compile a configuration and record its static equilibrium as keyframe ``"settled"``.
 
     Options are keyword-only and validated (`ConfigError` names a bad one). Preloads are set
     here: the coil-over's free length puts the corner at its design ride height, the wire's
     slack length gives its target tension, and bearing friction is mu times the settled normal
-    load.
+    load. ``spec_edit``, for what-if studies, edits the composed spec before it is compiled and
+    settled (say, a joint the twin does not have); statics reused from other configurations
+    (`assembled_statics`) stay those of the unedited car.
     """
     spec, options = build_spec(config, **overrides)
+    if spec_edit is not None:
+        spec_edit(spec)
     calib = load_calibration()
     m = compile_with_settled_key(spec)
     targets = _preload_targets(config, options)

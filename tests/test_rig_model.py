@@ -389,3 +389,19 @@ def test_measured_hub_z_is_per_upward_force_whatever_pulls_or_pushes():
             got = measured_hub_z(rig.build(config, excitation=excitation, **options), f).H[0, 0, 0]
             assert got.real > 0 and ideal.real > 0  # a spring to the road: in phase with the force
             assert abs(got / ideal - 1) < bound
+
+
+def test_spec_edit_reaches_the_compiled_settled_car():
+    """`rig.build(spec_edit=...)` (what-if studies, experiments/plate_dofs.py): a yaw joint
+    added to the bearing plate is compiled, settled and linearised with the car, and its
+    restraint adds one mode below 30 Hz (measured: 9.36 / 11.38 / 16.76 Hz become 9.35 /
+    10.70 / 15.50 / 19.43 Hz at 300 N m/rad)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "experiments"))
+    from plate_dofs import plate_yaw
+
+    from rig.checks import linear_modes
+
+    base = rig.build("assembled", stinger="short", friction=False)
+    edited = rig.build("assembled", stinger="short", friction=False, spec_edit=plate_yaw(300.0))
+    assert mujoco.mj_name2id(edited, mujoco.mjtObj.mjOBJ_JOINT, "plate_yaw") >= 0 and edited.nv == base.nv + 1
+    assert len(linear_modes(edited, 30.0)) == len(linear_modes(base, 30.0)) + 1
