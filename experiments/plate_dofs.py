@@ -14,11 +14,15 @@ peaks (on the stinger):
   solved by least squares for the eigenvalues nearest 13.5 / 14.7 / 16.5 Hz.
 * ``bracket_roll``: the corner's chassis bracket rolling (about X) on the plate, a plastic
   bulkhead's compliance, restrained by the stiffness given.
+* ``plate_roll``: the plate rolling about the rail line (X through the bearing): both rails
+  stand on that line, so a second bearing would stiffen this tilt but not lock it.
 
 Measured: at 300 N m/rad the yaw puts three peaks in 10-20 Hz (10.71, 15.28, 19.2 Hz), but
 the yaw, roll and steer modes couple through the tread, and the closest triplet of eigenvalues
 is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows as a 34 Hz peak of the car. The
-bracket roll's mode sits near 32 Hz and pulls the first vertical mode down to 5.8-6.4 Hz.
+bracket roll's mode sits near 32 Hz and pulls the first vertical mode down to 5.8-6.4 Hz; the
+plate roll's modes sit at 34-48 Hz (300-1000 N m/rad): the tire holds the hub and the
+suspension restrains the tilt, so neither comes into the band.
 
     python experiments/plate_dofs.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """
@@ -44,6 +48,7 @@ YAW_AXIS_POS = (0.05, -0.215, 0.12)  # the front rail (models/mjcf/rig.xml), at 
 ROLL_AXIS_POS = (0.0, -0.165, 0.11)  # the bracket's foot on the plate (models/mjcf/corner.xml)
 YAW_STIFFNESSES = (30.0, 300.0, 1600.0)
 ROLL_STIFFNESSES = (20.0, 60.0)
+PLATE_ROLL_STIFFNESSES = (300.0, 1000.0)
 EXTRA_DAMPING = 0.01  # N m s/rad
 
 
@@ -65,6 +70,10 @@ def bracket_roll(k: float):
     return extra_hinge("corner/chassis", "bracket_roll", (1.0, 0.0, 0.0), ROLL_AXIS_POS, k)
 
 
+def plate_roll(k: float):
+    return extra_hinge("bearing_plate", "plate_roll", (1.0, 0.0, 0.0), YAW_AXIS_POS, k)
+
+
 def in_band_modes(m: mujoco.MjModel, lo: float = 5.0, hi: float = 30.0) -> list[float]:
     """Modes in [lo, hi] Hz other than the first vertical one (largest bearing share)."""
     modes = linear_modes(m, hi)
@@ -80,7 +89,7 @@ def car(edit, f):
     s = rig.build("suspension_only", support="stinger", stinger="short", friction=False, spec_edit=edit)
     s_acc = measured_frf(s, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell")
     s_peaks = [round(p.frequency_hz, 2) for p in find_peaks(f, s_acc, f_min=20.0, f_max=60.0, min_prominence_db=0.5)]
-    return {"frf": frf, "accelerance": acc, "modes_hz": [round(float(x), 2) for x in in_band_modes(m, hi=45.0)],
+    return {"frf": frf, "accelerance": acc, "modes_hz": [round(float(x), 2) for x in in_band_modes(m, hi=60.0)],
             "first_vertical_hz": round(float(first_vertical_mode(linear_modes(m))[0]), 2),
             "peaks_hz": peaks, "peaks_10_20_hz": [p for p in peaks if 10.0 <= p <= 20.0],
             "suspension_alone_peaks_20_60_hz": s_peaks}
@@ -117,6 +126,9 @@ def main(argv=None) -> int:
     for k in ROLL_STIFFNESSES:
         print(f"bracket roll {k:g} N m/rad ...", flush=True)
         results[f"bracket_roll_{k:g}"] = car(bracket_roll(k), f)
+    for k in PLATE_ROLL_STIFFNESSES:
+        print(f"plate roll {k:g} N m/rad ...", flush=True)
+        results[f"plate_roll_{k:g}"] = car(plate_roll(k), f)
     for name, r in results.items():
         print(f"  {name}: modes {r['modes_hz']}, first vertical {r['first_vertical_hz']}, peaks {r['peaks_hz']}, "
               f"suspension alone {r['suspension_alone_peaks_20_60_hz']}")
@@ -136,7 +148,7 @@ def main(argv=None) -> int:
     seed = ", ".join(map(str, ARM_TARGETS_HZ))
     rows = []
     for name, r in results.items():
-        rows.append((f"{name}: modes 5-45 Hz besides the first vertical (Hz)", seed, ", ".join(map(str, r["modes_hz"])) or "none",
+        rows.append((f"{name}: modes 5-60 Hz besides the first vertical (Hz)", seed, ", ".join(map(str, r["modes_hz"])) or "none",
                      f"first vertical {r['first_vertical_hz']} Hz"))
         rows.append((f"{name}: peaks 10-20 Hz (Hz)", seed, ", ".join(map(str, r["peaks_10_20_hz"])) or "none",
                      f"all peaks: {', '.join(map(str, r['peaks_hz']))}"))
