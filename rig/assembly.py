@@ -217,7 +217,7 @@ def _add_spatial(spec, name, sites, *, stiffness, damping=0.0, springlength=None
 
 
 #: Coil-over length change per unit of hub travel relative to the sprung mass, at the design
-#: pose, along the reduced twin's linkage shape: `rig.checks.motion_ratio()` measures 0.727
+#: pose, along the reduced twin's linkage shape: `rig.checks.reduced_quarter_car` measures 0.727
 #: (tests/test_rig_model.py guards this copy). About the lever ratio of the shock mount, 88 of
 #: the arm's 120 mm, times the shock's 11 deg lean. It places the normal damper at the wheel.
 MOTION_RATIO = 0.727

@@ -186,7 +186,8 @@ def _linkage_shape(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.
     bare.tendon_damping[tire_tendons] = 0.0
     bare.opt.gravity[:] = 0.0  # the static preload stays in the tire's tangent, not here
     K = _stiffness(bare, d)
-    jac = _hub_jacobian(m, d)
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jac, None, _id(m, mujoco.mjtObj.mjOBJ_SITE, "corner/hub"))
     # Linkage shape: unit hub z with the plate held; the foam nodes ride with their wheel.
     free = [k for k in range(m.nv) if k not in (m.jnt_dofadr[bearing], *tire_dofs)]
     shape = np.zeros(m.nv)
@@ -194,24 +195,13 @@ def _linkage_shape(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.
     return K, shape / (jac[2] @ shape), tire_dofs
 
 
-def _hub_jacobian(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+def _coil_length_rate(m: mujoco.MjModel, d: mujoco.MjData, shape: np.ndarray, eps: float = 1e-6) -> float:
+    """Coil-over length change per unit of ``shape`` (central difference): the motion ratio
+    when the shape is the linkage's at unit hub travel."""
     from .assembly import _id
 
-    jac = np.zeros((3, m.nv))
-    mujoco.mj_jacSite(m, d, jac, None, _id(m, mujoco.mjtObj.mjOBJ_SITE, "corner/hub"))
-    return jac
-
-
-def motion_ratio() -> float:
-    """Coil-over length change per unit hub travel relative to the sprung mass, along the
-    reduced twin's linkage shape at the design pose (`rig.assembly.MOTION_RATIO` records it)."""
-    from .assembly import _id
-
-    m, d = _quarter_car_twin()
-    _, shape, _ = _linkage_shape(m, d)
     t = _id(m, mujoco.mjtObj.mjOBJ_TENDON, "corner/coilover")
     work = mujoco.MjData(m)
-    eps = 1e-6
 
     def length(sign):
         work.qpos[:] = d.qpos
@@ -229,7 +219,8 @@ def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
     spin locked) and the normal damper, friction-free, its bearing terms removed, linearised (the foam tire is linear about its static point). The two-mass
     model's parameters come from the twin's parts, not from its FRF: the linkage's static shape
     under a hub force with the plate held (a Rayleigh reduction) gives the wheel rate, the
-    suspension damping at the wheel and the unsprung mass with its coupling to the sprung one;
+    suspension damping at the wheel, the motion ratio (coil-over length per hub travel, which
+    `rig.assembly.MOTION_RATIO` records) and the unsprung mass with its coupling to the sprung one;
     the tire is its static tangent in parallel with its Maxwell branch (spring, damper and the
     1 g foam nodes).
     """
@@ -271,6 +262,7 @@ def reduced_quarter_car(frequency_hz) -> QuarterCarReduction:
     params = {
         "sprung_mass_kg": float(Ma[0, 0]), "unsprung_mass_kg": float(Ma[1, 1]), "mass_coupling_kg": float(Ma[0, 1]),
         "wheel_rate_n_per_m": float(Kr[1, 1]), "wheel_damping_n_s_per_m": float(Cr[1, 1]),
+        "motion_ratio": _coil_length_rate(m, d, shape),
         "tire_static_n_per_m": float(k0), "tire_maxwell_n_per_m": float(k1), "tire_maxwell_damping_n_s_per_m": float(c1),
     }
     return QuarterCarReduction(twin, two_dof, params)

@@ -13,7 +13,7 @@ import rig
 from fbs.peaks import find_peaks, peak_frequencies
 from rig.assembly import BEARING_MU, ConfigError, bearing_normal_load, load_calibration, settled_data
 from rig.linear import LabelError, linearize
-from rig.checks import hub_additivity, motion_ratio, reduced_quarter_car
+from rig.checks import hub_additivity, reduced_quarter_car
 from rig.press import eq141_force_n, press_test
 
 HUB = ["hub:x", "hub:y", "hub:z", "hub:rx", "hub:rz"]  # what the wheel bearing transmits
@@ -337,10 +337,10 @@ def test_motion_ratio_is_the_linkages_and_puts_table_4s_damping_at_the_wheel():
     ratio squared; with the ratio the linkage has, the reduced twin's Rayleigh damping at the
     wheel is Table 4's (a stale 0.824 once gave 13.9 N s/m). The ratio is of the order of the
     shock mount's lever on the lower arm, 88 / 120 mm."""
-    ratio = motion_ratio()
+    r = reduced_quarter_car(np.array([10.0]))
+    ratio = r.parameters["motion_ratio"]
     assert rig.assembly.MOTION_RATIO == pytest.approx(ratio, rel=2e-3)
     assert ratio == pytest.approx(88.0 / 120.0, rel=0.05)  # the mount's lever, the lean aside
-    r = reduced_quarter_car(np.array([10.0]))
     # The wheel also sees the arm joints' and the ball joints' small damping: within 3 %.
     assert r.parameters["wheel_damping_n_s_per_m"] == pytest.approx(17.6, rel=3e-2)
 
