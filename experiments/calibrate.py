@@ -12,7 +12,8 @@ bearing unless said otherwise. Stages:
    Maxwell stiffness, Maxwell damping), the stuck bearing (presliding stiffness, equivalent
    viscous term), the lower arm's bend stiffness, both arms' in-plane (fore-aft) bend
    stiffness, the foam's ``omega_tau``, the tread's fore-aft stiffness (wheel spin on the
-   patch) and the steering compliance (tie rod to a servo saver). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
+   patch), the steering compliance (tie rod to a servo saver), the lower arm's twist, the
+   bracket's fore-aft rocking and the single bearing's tilt (models/mjcf/). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
    76 and 84; the stock tire alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
    assembled peaks at 13.5, 14.7 and 16.5 Hz (Figs 81-84); the suspension alone on the stinger
    peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the largest
@@ -80,6 +81,9 @@ VERTICAL_KNOBS = {
     "steering": ("corner", "tierod_stiffness_n_per_m"),
     "lca_inplane": ("arm_joints", "lca_bend_inplane", "stiffness_n_m_per_rad"),
     "uca_inplane": ("arm_joints", "uca_bend_inplane", "stiffness_n_m_per_rad"),
+    "lca_twist": ("arm_joints", "lca_twist", "stiffness_n_m_per_rad"),
+    "bracket_pitch": ("arm_joints", "bracket_pitch", "stiffness_n_m_per_rad"),
+    "plate_tilt": ("bearing", "tilt_stiffness_n_m_per_rad"),
 }
 #: Weight of the first vertical mode in stage 2's cost: a target like the others. (It was 0.1
 #: while the twin's 0.41 kg wheel could not put the first mode near 9 Hz and the dominant peak
@@ -320,14 +324,15 @@ def main(argv=None) -> int:
                 "experiments/calibrate.py stage 2: Nelder-Mead on the linearised twin against the dominant assembled peak "
                 f"({DOMINANT_PEAK_HZ} Hz), the assembled peaks {ARM_TARGETS_HZ} Hz, the suspension-alone peaks "
                 f"{SUSPENSION_PEAKS_HZ} Hz and the first vertical mode ({FIRST_MODE_HZ} Hz, as a mode and as a peak, "
-                f"weight {FIRST_MODE_WEIGHT}); two bearings scale the bearing terms by 0.057 / 0.013"
+                f"weight {FIRST_MODE_WEIGHT}); two bearings scale the bearing terms by 0.057 / 0.013; the single bearing's "
+                "tilt stiffness from the same fit, its damping chosen (a hand search of the 10-20 Hz peaks)"
             )
             cal.data["provenance"]["corner"] = (
                 "plastic RC ball joint (chosen); tie rod: experiments/calibrate.py stage 2 (the steering compliance of the "
                 "toe link and servo saver, fitted with the other stage 2 parameters)")
             cal.data["provenance"]["arm_joints"] = (
-                "lca_bend, lca_bend_inplane and uca_bend_inplane: experiments/calibrate.py stage 2; lca_twist and all "
-                "damping nominal (chosen)")
+                "lca_bend, lca_bend_inplane, uca_bend_inplane, lca_twist and bracket_pitch stiffness: experiments/calibrate.py "
+                "stage 2; damping chosen (bracket_pitch's from a hand search of the 10-20 Hz peaks)")
         if not args.report_only:
             # The soft foam's tread is the stock's scaled like its static curve (tire_soft.xml).
             cal.data["tire_soft"]["tread_x_stiffness_n_per_m"] = SOFT_TIRE_FACTOR * cal.data["tire_stock"]["tread_x_stiffness_n_per_m"]

@@ -583,11 +583,25 @@ def _add_hub_actuators(spec: mujoco.MjSpec, site: str) -> None:
         _site_actuator(spec, f"f:hub:{axis}", site, k)
 
 
+def _set_plate_tilt(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
+    """The single bearing's fore-aft tilt (calibrated stiffness and damping); locked, i.e. the
+    joint removed, with two bearings (the second block sits on the other rail) and in the
+    reduced twins (no bearing terms)."""
+    joint = spec.joint("plate_pitch")
+    if options.get("bearings", 1) == 2 or options.get("reduction", "none") != "none":
+        spec.delete(joint)
+        return
+    b = calib["bearing"]
+    joint.stiffness = [float(b["tilt_stiffness_n_m_per_rad"]), 0.0, 0.0]
+    joint.damping = [float(b["tilt_damping_n_m_s_per_rad"]), 0.0, 0.0]
+
+
 def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     """The composed (uncompiled) spec and the resolved options; no settling."""
     options = resolve_options(config, overrides)
     calib = load_calibration()
     spec = _spec("rig.xml")
+    _set_plate_tilt(spec, options, calib)
     if config in ("assembled", "suspension_only"):
         _add_corner(spec, options, calib)
     if config == "assembled":

@@ -37,6 +37,7 @@ def _probe_spec(position, *, gravity: bool) -> mujoco.MjSpec:
     spec = _spec("rig.xml")
     spec.delete(spec.sensor("q:bearing"))
     spec.delete(spec.joint("bearing"))  # the mounting plate stays put
+    spec.delete(spec.joint("plate_pitch"))
     if not gravity:
         spec.option.gravity = [0.0, 0.0, 0.0]
     probe = spec.worldbody.add_body()

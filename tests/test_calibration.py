@@ -1,9 +1,9 @@
 """The calibrated twin holds the seed's measured peaks it was fitted to (issue 3, seed §5.3.1).
 
 Each assertion is one of issue 3's targets with its tolerance, on the linearised friction-free
-twin with the short stinger and one bearing (as experiments/calibrate.py fits them). Targets the
-calibration does not reach (two of the three 10-20 Hz peaks, the suspension alone's 52 and 57 Hz)
-are not asserted; the closing note and experiments/calibrate.py's report list them.
+twin with the short stinger and one bearing (as experiments/calibrate.py fits them). The target the
+calibration does not reach (the suspension alone's 52 and 57 Hz) is not asserted; the closing
+note and experiments/calibrate.py's report list it.
 """
 
 import sys
@@ -42,9 +42,11 @@ def test_first_vertical_mode_is_near_9_hz_heavily_damped_and_shows(car):
 
 
 def test_two_bearings_damp_the_first_vertical_mode_away(car):
-    """Seed Fig 86: with the second bearing the 9 Hz hump vanishes, the 10-20 Hz peaks stay. The
-    twin's bearing terms scale with the friction force, so the mode is more damped (measured:
-    damping ratio 0.281 -> 0.342) and its hump drops below the 1 dB peak threshold."""
+    """Seed Fig 86: with the second bearing the 9 Hz hump vanishes, the 10-20 Hz peaks stay
+    ("some effect", but "the modes still appear around 14 Hz"). The twin's bearing terms scale
+    with the friction force, so the mode is more damped and its hump drops below the 1 dB peak
+    threshold; the second block also locks the plate's tilt, which moves the 10-20 Hz peaks but
+    leaves at least two of them, each near one of the seed's."""
     m1, H1 = car
     m2, H2 = hub_z("assembled", stinger="short", bearings=2)
     _, zeta1, _ = first_vertical_mode(linear_modes(m1))
@@ -53,9 +55,10 @@ def test_two_bearings_damp_the_first_vertical_mode_away(car):
     lo, hi = FIRST_PEAK_BAND_HZ
     assert [p for p in peak_frequencies(F, H1) if lo <= p <= hi]  # the hump is there with one bearing
     assert not [p for p in peak_frequencies(F, H2) if 5.0 <= p <= hi]
-    arm1 = [p for p in peak_frequencies(F, H1) if 10.0 <= p <= 20.0]
     arm2 = [p for p in peak_frequencies(F, H2) if 10.0 <= p <= 20.0]
-    assert len(arm2) == len(arm1) and np.allclose(arm2, arm1, rtol=0.02)
+    assert len(arm2) >= 2, arm2
+    for p in arm2:
+        assert min(abs(p / t - 1) for t in ARM_TARGETS_HZ) <= 0.05, f"{p:.2f} Hz is none of {ARM_TARGETS_HZ}"
 
 
 def test_dominant_peak_is_near_45_hz_and_dominates(car):
@@ -71,6 +74,24 @@ def test_every_10_20_hz_peak_is_one_of_the_seeds(car):
     assert arm, "no peak in 10-20 Hz"
     for p in arm:
         assert min(abs(p / t - 1) for t in ARM_TARGETS_HZ) <= 0.05, f"{p:.2f} Hz is none of {ARM_TARGETS_HZ}"
+
+
+def test_three_10_20_hz_peaks_each_within_5_percent_of_the_seeds(car):
+    """Seed Figs 81-84: three peaks near 13.5, 14.7 and 16.5 Hz (issue 3: +-5 %), one for each."""
+    arm = [p for p in peak_frequencies(F, car[1]) if 10.0 <= p <= 20.0]
+    assert len(arm) == 3, arm
+    for p, t in zip(arm, ARM_TARGETS_HZ):
+        assert p == pytest.approx(t, rel=0.05), (arm, ARM_TARGETS_HZ)
+
+
+def test_the_wire_merges_the_upper_two_10_20_hz_peaks(car):
+    """Seed Fig 84: with the wire to the hub centre the 14.7 and 16.5 Hz peaks merge into one
+    broad peak: fewer peaks in 10-20 Hz than with the stinger, one of them between the two."""
+    _, W = hub_z("assembled", excitation="wire")
+    arm = [p for p in peak_frequencies(F, car[1]) if 10.0 <= p <= 20.0]
+    wire = [p for p in peak_frequencies(F, W) if 10.0 <= p <= 20.0]
+    assert 1 <= len(wire) < len(arm), (wire, arm)
+    assert any(ARM_TARGETS_HZ[1] * 0.95 <= p <= ARM_TARGETS_HZ[2] * 1.05 for p in wire), wire
 
 
 def test_suspension_alone_has_the_arm_mode_near_45_hz():

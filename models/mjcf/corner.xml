@@ -33,6 +33,12 @@
       <site name="uca_pivot_back" pos="-0.026 -0.128 0.1099"/>
       <site name="shock_top" pos="0.020 -0.085 0.180"/>
       <site name="tierod_chassis" pos="-0.040 -0.135 0.082"/>
+      <!-- The bracket (a plastic bulkhead) rocks fore-aft on the plate about a lateral axis
+           level with the lower pivots: the upper pivots then move fore-aft against the lower
+           ones, as the seed measured near the chassis (Fig 91: upper and lower arms out of
+           phase in x), while the hub translates (Fig 92: in phase near the hub). Stiffness and
+           damping from models/calibration.json (arm_joints.bracket_pitch). -->
+      <joint name="bracket_pitch" class="arm" pos="0 -0.165 0.040" axis="0 1 0"/>
 
       <!-- Lower A-arm. The pivot axis through the front and back pivots is pitched (anti-dive):
            the back pivot sits 13.6 mm lower (12 deg, as the upper arm's: the hub rises along a

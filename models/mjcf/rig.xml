@@ -34,6 +34,11 @@
       <!-- Mounting plate with one TWN8 bearing (two in the two-bearing variant: mass unchanged
            within the rounding of Table 4). -->
       <joint name="bearing" type="slide" axis="0 0 1" pos="0 -0.215 0.12"/>
+      <!-- A single pillow block tilts fore-aft on its rail (ball clearance, and the bolt play the
+           seed left for alignment, §4.3), about a lateral axis through it; rig.build sets its
+           stiffness and damping (models/calibration.json bearing.tilt_*) and removes the joint
+           with two bearings, whose second block on the back rail locks the tilt. -->
+      <joint name="plate_pitch" type="hinge" axis="0 1 0" pos="0.05 -0.215 0.12"/>
       <inertial pos="0 -0.185 0.12" mass="0.900" diaginertia="3e-3 4e-3 2e-3"/>
       <geom name="plate" type="box" pos="0 -0.185 0.12" size="0.075 0.006 0.075" material="aluminium"/>
       <geom name="bearing_block" type="box" pos="0.05 -0.215 0.12" size="0.012 0.012 0.02" material="steel"/>
