@@ -3,7 +3,9 @@
 Issue 3's open question: the seed's assembled car peaks at 13.5, 14.7 and 16.5 Hz, close
 together, while the twin's in-band modes (wheel roll on its tread, steer) are coupled through
 the tread and stay far apart (`experiments/steer_spin.py`). This study adds one freedom at a
-time to the calibrated twin, through `rig.build(spec_edit=...)`, and reports the assembled
+time to the calibrated twin without the single bearing's tilt and the bracket's rocking (the two
+freedoms later added to the twin, with which it shows the seed's triplet; `steer_spin.pair_only`),
+through `rig.build(spec_edit=...)`, and reports the assembled
 car's modes and peaks (short stinger, one bearing, friction-free) and the suspension alone's
 peaks (on the stinger):
 
@@ -17,7 +19,8 @@ peaks (on the stinger):
 * ``plate_roll``: the plate rolling about the rail line (X through the bearing): both rails
   stand on that line, so a second bearing would stiffen this tilt but not lock it.
 
-Measured: at 300 N m/rad the yaw puts three peaks in 10-20 Hz (10.71, 15.28, 19.2 Hz), but
+Measured at commit e0c9837, before the recalibration with those two freedoms (the re-run
+numbers differ, and `report.md` lists them): at 300 N m/rad the yaw puts three peaks in 10-20 Hz (10.71, 15.28, 19.2 Hz), but
 the yaw, roll and steer modes couple through the tread, and the closest triplet of eigenvalues
 is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows as a 34 Hz peak of the car. The
 bracket roll's mode sits near 32 Hz and pulls the first vertical mode down to 5.8-6.4 Hz; the
@@ -38,6 +41,7 @@ from scipy.optimize import least_squares
 
 import rig
 from calibrate import ARM_TARGETS_HZ, Calibration
+from steer_spin import pair_only
 from fbs.peaks import find_peaks
 from rig.checks import first_vertical_mode, linear_modes
 from rig.linear import measured_frf
@@ -54,6 +58,7 @@ EXTRA_DAMPING = 0.01  # N m s/rad
 
 def extra_hinge(body: str, name: str, axis, pos, stiffness: float):
     def edit(spec: mujoco.MjSpec) -> None:
+        pair_only(spec)  # the twin as it was before the bearing's tilt and the bracket's rocking
         j = spec.body(body).add_joint()
         j.name, j.type = name, mujoco.mjtJoint.mjJNT_HINGE
         j.axis, j.pos = list(axis), list(pos)
@@ -117,7 +122,7 @@ def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "plate_dofs"), argv)
     t0 = time.perf_counter()
     f = np.arange(5.0, 60.0 + 1e-9, args.df)
-    results = {"calibrated": car(None, f)}
+    results = {"calibrated": car(pair_only, f)}
     for k in YAW_STIFFNESSES:
         print(f"plate yaw {k:g} N m/rad ...", flush=True)
         results[f"plate_yaw_{k:g}"] = car(plate_yaw(k), f)

@@ -1,12 +1,14 @@
 """Why the steer and spin modes cannot be two of the seed's 10-20 Hz peaks: the coupled pair (issue 3).
 
-In band the assembled twin has two modes besides the first vertical one: the wheel's spin on
+Without the single bearing's tilt and the bracket's rocking (which the calibrated twin has, and
+with which it shows the seed's triplet), the assembled twin has two modes in band besides the
+first vertical one: the wheel's spin on
 its tread (restrained by the tread's fore-aft stiffness k_x at the patch) and steer (the tie
 rod plus a base restraint). They are coupled twice: the tread springs see the patch move
 fore-aft under steer (the scrub radius), and the steering axis leans towards the car (kingpin
 inclination), so steering turns the wheel about its own axle too and the wheel's spin inertia
-ties the two. This script measures the pair on the linearised twin over a few tread and tie
-rod stiffnesses, fits the two-DOF model
+ties the two. This script measures the pair on the linearised twin (the bearing's tilt and the bracket's
+rocking removed, `pair_only`) over a few tread and tie rod stiffnesses, fits the two-DOF model
 
     K / I (Hz^2) = [[a k_x, g k_x], [g k_x, b0 + t k_tierod + b k_x]]
 
@@ -33,6 +35,13 @@ from calibrate import VERTICAL_KNOBS, Calibration
 from rig.checks import first_vertical_mode, linear_modes
 from rig.report import default_out_dir, write_report, write_summary
 
+def pair_only(spec: mujoco.MjSpec) -> None:
+    """The twin without the single bearing's tilt and the bracket's rocking (the other two
+    10-20 Hz freedoms), so that the pair is studied alone."""
+    spec.delete(spec.joint("plate_pitch"))
+    spec.delete(spec.joint("corner/bracket_pitch"))
+
+
 #: (tread fore-aft stiffness N/m, tie rod stiffness N/m) of the scan.
 SCAN = ((300.0, 1500.0), (300.0, 3488.0), (300.0, 8000.0), (1500.0, 3488.0), (3000.0, 3488.0), (6437.0, 3488.0))
 SEED_PAIRS_HZ = ((14.7, 16.5), (13.5, 16.5))
@@ -44,7 +53,7 @@ def pair_hz(tread_x: float, tierod: float) -> tuple[float, float]:
         cal.set(VERTICAL_KNOBS["tread_x"], tread_x)
         cal.set(VERTICAL_KNOBS["steering"], tierod)
         cal.changed()
-        modes = linear_modes(rig.build("assembled", stinger="short", friction=False))
+        modes = linear_modes(rig.build("assembled", stinger="short", friction=False, spec_edit=pair_only))
     first = first_vertical_mode(modes)
     pair = sorted(q[0] for q in modes if q is not first and q[0] < 35.0)
     if len(pair) != 2:
@@ -90,7 +99,7 @@ def closest_pair(p, target_hz):
 def steering_geometry() -> tuple[float, float]:
     """(scrub radius m: the patch's lateral offset from the steering axis at the ground,
     kingpin inclination deg) of the settled car."""
-    m = rig.build("assembled", stinger="short", friction=False)
+    m = rig.build("assembled", stinger="short", friction=False, spec_edit=pair_only)
     d = rig.settled_data(m)
     j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "corner/kingpin")
     anchor, axis = d.xanchor[j], d.xaxis[j]

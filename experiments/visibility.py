@@ -12,8 +12,8 @@ Variants (what changes from `models/calibration.json`):
 
 * ``calibrated``: nothing (stage 2 of `experiments/calibrate.py`).
 * ``stiff_tread``: the tread's fore-aft stiffness at 6437 N/m (the fit before the wheel got
-  most of the unsprung mass; calibrated about 2.4 kN/m): the wheel's roll on its tread leaves
-  the band, and with it the 16.5 Hz peak.
+  most of the unsprung mass; calibrated about 1 kN/m): the wheel's roll on its tread leaves
+  the band, and the three peaks move down to 11.8 / 14.2 / 16.2 Hz.
 * ``seal_elastic``: the calibrated seal with its Maxwell damping x 100, a lossless spring.
 * ``soft_upper_arm_inplane``: the upper arm's in-plane bending at 8 N m/rad, with its damping
   scaled alike: the hub's fore-aft / caster mode drops towards the band. Its fore-aft stiffness

@@ -393,15 +393,16 @@ def test_measured_hub_z_is_per_upward_force_whatever_pulls_or_pushes():
 
 def test_spec_edit_reaches_the_compiled_settled_car():
     """`rig.build(spec_edit=...)` (what-if studies, experiments/plate_dofs.py): a yaw joint
-    added to the bearing plate is compiled, settled and linearised with the car, and its
-    restraint adds one mode below 30 Hz (measured: 9.36 / 11.38 / 16.76 Hz become 9.35 /
-    10.70 / 15.50 / 19.43 Hz at 300 N m/rad)."""
+    added to the bearing plate (of the twin without the bearing's tilt and the bracket's
+    rocking, as plate_dofs studies it) is compiled, settled and linearised with the car, and
+    its restraint adds one mode below 30 Hz."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "experiments"))
     from plate_dofs import plate_yaw
+    from steer_spin import pair_only
 
     from rig.checks import linear_modes
 
-    base = rig.build("assembled", stinger="short", friction=False)
+    base = rig.build("assembled", stinger="short", friction=False, spec_edit=pair_only)
     edited = rig.build("assembled", stinger="short", friction=False, spec_edit=plate_yaw(300.0))
     assert mujoco.mj_name2id(edited, mujoco.mjtObj.mjOBJ_JOINT, "plate_yaw") >= 0 and edited.nv == base.nv + 1
     assert len(linear_modes(edited, 30.0)) == len(linear_modes(base, 30.0)) + 1
