@@ -13,8 +13,9 @@ bearing unless said otherwise. Stages:
    viscous term), the lower arm's bend stiffness, both arms' in-plane (fore-aft) bend
    stiffness, the foam's ``omega_tau``, the tread's fore-aft stiffness (wheel spin on the
    patch), the steering compliance (tie rod to a servo saver), the lower arm's twist, the
-   bracket's fore-aft rocking and the single bearing's tilt (models/mjcf/). Targets: the assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs
-   76 and 84; the stock tire alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
+   bracket's fore-aft rocking and the single bearing's tilt (models/mjcf/). Targets: the
+   assembled car's dominant peak at 46.5 Hz (seed: near 45 Hz, Figs 76 and 84; the stock tire
+   alone 47.3 Hz) standing at least 10 dB above the 15 Hz level; the
    assembled peaks at 13.5, 14.7 and 16.5 Hz (Figs 81-84); the suspension alone on the stinger
    peaking at 45, 52 and 57 Hz (Fig 98); the first vertical mode (the mode with the largest
    bearing share below 25 Hz) at 9 Hz, showing as a hump of the FRF (a peak of 1 dB prominence

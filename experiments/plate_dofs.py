@@ -20,7 +20,8 @@ peaks (on the stinger):
   stand on that line, so a second bearing would stiffen this tilt but not lock it.
 
 Measured at commit e0c9837, before the recalibration with those two freedoms (the re-run
-numbers differ, and `report.md` lists them): at 300 N m/rad the yaw puts three peaks in 10-20 Hz (10.71, 15.28, 19.2 Hz), but
+numbers differ, and `report.md` lists them): at 300 N m/rad the yaw puts three peaks in
+10-20 Hz (10.71, 15.28, 19.2 Hz), but
 the yaw, roll and steer modes couple through the tread, and the closest triplet of eigenvalues
 is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows as a 34 Hz peak of the car. The
 bracket roll's mode sits near 32 Hz and pulls the first vertical mode down to 5.8-6.4 Hz; the
