@@ -83,7 +83,7 @@ VERTICAL_KNOBS = {
     "lca_inplane": ("arm_joints", "lca_bend_inplane", "stiffness_n_m_per_rad"),
     "uca_inplane": ("arm_joints", "uca_bend_inplane", "stiffness_n_m_per_rad"),
     "lca_twist": ("arm_joints", "lca_twist", "stiffness_n_m_per_rad"),
-    "bracket_pitch": ("arm_joints", "bracket_pitch", "stiffness_n_m_per_rad"),
+    "bracket_pitch": ("bracket_mount", "pitch", "stiffness_n_m_per_rad"),
     "plate_tilt": ("bearing", "tilt_stiffness_n_m_per_rad"),
 }
 #: Weight of the first vertical mode in stage 2's cost: a target like the others. (It was 0.1
@@ -332,8 +332,9 @@ def main(argv=None) -> int:
                 "plastic RC ball joint (chosen); tie rod: experiments/calibrate.py stage 2 (the steering compliance of the "
                 "toe link and servo saver, fitted with the other stage 2 parameters)")
             cal.data["provenance"]["arm_joints"] = (
-                "lca_bend, lca_bend_inplane, uca_bend_inplane, lca_twist and bracket_pitch stiffness: experiments/calibrate.py "
-                "stage 2; damping chosen (bracket_pitch's from a hand search of the 10-20 Hz peaks)")
+                "lca_bend, lca_bend_inplane, uca_bend_inplane and lca_twist stiffness: experiments/calibrate.py stage 2; damping chosen")
+            cal.data["provenance"]["bracket_mount"] = (
+                "pitch stiffness: experiments/calibrate.py stage 2, its damping from a hand search of the 10-20 Hz peaks")
         if not args.report_only:
             # The soft foam's tread is the stock's scaled like its static curve (tire_soft.xml).
             cal.data["tire_soft"]["tread_x_stiffness_n_per_m"] = SOFT_TIRE_FACTOR * cal.data["tire_stock"]["tread_x_stiffness_n_per_m"]

@@ -3,8 +3,9 @@
 Issue 3's open question: the seed's assembled car peaks at 13.5, 14.7 and 16.5 Hz, close
 together, while the twin's in-band modes (wheel roll on its tread, steer) are coupled through
 the tread and stay far apart (`experiments/steer_spin.py`). This study adds one freedom at a
-time to the calibrated twin without the single bearing's tilt and the bracket's rocking (the two
-freedoms later added to the twin, with which it shows the seed's triplet; `steer_spin.pair_only`),
+time to the calibrated twin without the single bearing's tilt and the bracket's rocking
+(freedoms later added to the twin, with which it shows the seed's triplet;
+`rig.variants.without_plate_tilt_and_bracket_rocking`),
 through `rig.build(spec_edit=...)`, and reports the assembled
 car's modes and peaks (short stinger, one bearing, friction-free) and the suspension alone's
 peaks (on the stinger):
@@ -42,12 +43,12 @@ from scipy.optimize import least_squares
 
 import rig
 from calibrate import ARM_TARGETS_HZ, Calibration
-from steer_spin import pair_only
 from fbs.peaks import find_peaks
 from rig.checks import first_vertical_mode, linear_modes
 from rig.linear import measured_frf
 from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
+from rig.variants import added_joint, chained, without_plate_tilt_and_bracket_rocking as pair_only
 
 YAW_AXIS_POS = (0.05, -0.215, 0.12)  # the front rail (models/mjcf/rig.xml), at the bearing
 ROLL_AXIS_POS = (0.0, -0.165, 0.11)  # the bracket's foot on the plate (models/mjcf/corner.xml)
@@ -58,14 +59,8 @@ EXTRA_DAMPING = 0.01  # N m s/rad
 
 
 def extra_hinge(body: str, name: str, axis, pos, stiffness: float):
-    def edit(spec: mujoco.MjSpec) -> None:
-        pair_only(spec)  # the twin as it was before the bearing's tilt and the bracket's rocking
-        j = spec.body(body).add_joint()
-        j.name, j.type = name, mujoco.mjtJoint.mjJNT_HINGE
-        j.axis, j.pos = list(axis), list(pos)
-        j.stiffness = [float(stiffness), 0.0, 0.0]
-        j.damping = [EXTRA_DAMPING, 0.0, 0.0]
-    return edit
+    """A hinge added to the twin as it was before the bearing's tilt and the bracket's rocking."""
+    return chained(pair_only, added_joint(body, name, axis, pos, stiffness=stiffness, damping=EXTRA_DAMPING))
 
 
 def plate_yaw(k: float):

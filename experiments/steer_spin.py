@@ -1,7 +1,7 @@
 """Why the steer and spin modes cannot be two of the seed's 10-20 Hz peaks: the coupled pair (issue 3).
 
-Without the single bearing's tilt and the bracket's rocking (which the calibrated twin has, and
-with which it shows the seed's triplet), the assembled twin has two modes in band besides the
+Without the single bearing's tilt and the bracket's rocking (which the calibrated twin
+has, and with which it shows the seed's triplet), the assembled twin has two modes in band besides the
 first vertical one: the wheel's spin on
 its tread (restrained by the tread's fore-aft stiffness k_x at the patch) and steer (the tie
 rod plus a base restraint). They are coupled twice: the tread springs see the patch move
@@ -34,12 +34,11 @@ import rig
 from calibrate import VERTICAL_KNOBS, Calibration
 from rig.checks import first_vertical_mode, linear_modes
 from rig.report import default_out_dir, write_report, write_summary
+from rig.variants import without_plate_tilt_and_bracket_rocking
 
-def pair_only(spec: mujoco.MjSpec) -> None:
-    """The twin without the single bearing's tilt and the bracket's rocking (the other two
-    10-20 Hz freedoms), so that the pair is studied alone."""
-    spec.delete(spec.joint("plate_pitch"))
-    spec.delete(spec.joint("corner/bracket_pitch"))
+#: The twin without the single bearing's tilt and the bracket's rocking (the other two 10-20 Hz
+#: freedoms), so that the pair is studied alone.
+pair_only = without_plate_tilt_and_bracket_rocking
 
 
 #: (tread fore-aft stiffness N/m, tie rod stiffness N/m) of the scan.

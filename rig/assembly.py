@@ -237,15 +237,14 @@ def _attach(parent_body: mujoco.MjsBody, child: mujoco.MjSpec, body: str, prefix
 
 def _add_corner(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     corner = _spec("corner.xml")
-    # Compliant arm joints: rotational stiffness and damping set directly (the calibrated
-    # values in models/calibration.json).
+    # Compliant arm and bracket joints: rotational stiffness and damping set directly (the
+    # calibrated values in models/calibration.json). In the reduced twins each arm is one rigid
+    # body (its parts welded together) on a rigid bracket: the joints are removed.
+    rigid = options["reduction"] != "none"
     for name, p in calib["arm_joints"].items():
-        j = corner.joint(name)
-        if options["reduction"] != "none":  # each arm one rigid body: its parts welded together
-            corner.delete(j)
-            continue
-        j.stiffness = [float(p["stiffness_n_m_per_rad"]), 0.0, 0.0]
-        j.damping = [float(p["damping_n_m_s_per_rad"]), 0.0, 0.0]
+        _set_or_remove_joint(corner, name, p["stiffness_n_m_per_rad"], p["damping_n_m_s_per_rad"], remove=rigid)
+    pitch = calib["bracket_mount"]["pitch"]
+    _set_or_remove_joint(corner, "bracket_pitch", pitch["stiffness_n_m_per_rad"], pitch["damping_n_m_s_per_rad"], remove=rigid)
     joints = calib.get("corner", {})
     if "ubj_stiffness_n_per_m" in joints:  # per axis, shared by each opposed pair
         for a in "xyz":
@@ -583,17 +582,26 @@ def _add_hub_actuators(spec: mujoco.MjSpec, site: str) -> None:
         _site_actuator(spec, f"f:hub:{axis}", site, k)
 
 
-def _set_plate_tilt(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
-    """The single bearing's fore-aft tilt (calibrated stiffness and damping); locked, i.e. the
-    joint removed, with two bearings (the second block sits on the other rail) and in the
-    reduced twins (no bearing terms)."""
-    joint = spec.joint("plate_pitch")
-    if options.get("bearings", 1) == 2 or options.get("reduction", "none") != "none":
+def _set_or_remove_joint(spec: mujoco.MjSpec, name: str, stiffness: float, damping: float, *, remove: bool) -> None:
+    """A compliant joint's spring and damper (N m/rad and N m s/rad, or N/m and N s/m for a
+    slide), or, with ``remove``, the joint deleted: the freedom locked."""
+    joint = spec.joint(name)
+    if joint is None:
+        raise ValueError(f"models/mjcf has no joint {name!r} (models/calibration.json names it)")
+    if remove:
         spec.delete(joint)
         return
+    joint.stiffness = [float(stiffness), 0.0, 0.0]
+    joint.damping = [float(damping), 0.0, 0.0]
+
+
+def _set_plate_tilt(spec: mujoco.MjSpec, config: str, options: dict, calib: dict) -> None:
+    """The single bearing's fore-aft tilt (calibrated stiffness and damping); locked, i.e. the
+    joint removed, with two bearings (the second block sits on the other rail), in the
+    reduced twins (no bearing terms) and for the tire alone (the plate carries nothing)."""
     b = calib["bearing"]
-    joint.stiffness = [float(b["tilt_stiffness_n_m_per_rad"]), 0.0, 0.0]
-    joint.damping = [float(b["tilt_damping_n_m_s_per_rad"]), 0.0, 0.0]
+    locked = options.get("bearings", 1) == 2 or options.get("reduction", "none") != "none" or config == "tire_only"
+    _set_or_remove_joint(spec, "plate_pitch", b["tilt_stiffness_n_m_per_rad"], b["tilt_damping_n_m_s_per_rad"], remove=locked)
 
 
 def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
@@ -601,7 +609,7 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     options = resolve_options(config, overrides)
     calib = load_calibration()
     spec = _spec("rig.xml")
-    _set_plate_tilt(spec, options, calib)
+    _set_plate_tilt(spec, config, options, calib)
     if config in ("assembled", "suspension_only"):
         _add_corner(spec, options, calib)
     if config == "assembled":

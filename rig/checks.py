@@ -10,14 +10,12 @@ import numpy as np
 
 import fbs
 
-from .assembly import build
+from .assembly import build, settled_data
 from .linear import linear_frf, linearize
 
 def _eigen(m: mujoco.MjModel):
     """(settled data, linearisation, continuous-time eigenvalues s, eigenvectors V) of the
     friction-free twin about its settled state."""
-    from .assembly import settled_data
-
     d = settled_data(m)
     ss = linearize(m, d)
     lam, V = np.linalg.eig(ss.A)
@@ -65,6 +63,55 @@ def mode_visibility(m: mujoco.MjModel, *, input: str, output: str = "hub:z", f_m
         if s[k].imag > 0 and fk < f_max_hz:
             out.append(ModeVisibility(fk, -s[k].real / abs(s[k]), float(abs(c[k] * b[k]) / (abs(s[k].real) * ss.timestep))))
     return sorted(out, key=lambda q: q.frequency_hz)
+
+
+@dataclass(frozen=True)
+class DrivenMode:
+    frequency_hz: float
+    damping_ratio: float
+    shape: dict[str, float]  # joint DOF name -> share of the mode's displacement (largest first)
+
+
+def force_driven_modes(m: mujoco.MjModel, f_max_hz: float = 70.0, n_shape: int = 4) -> list[DrivenMode]:
+    """Modes of the structure beyond the load cell, driven by a known force: the poles of what
+    the rig measures (response / load-cell force, `rig.linear.measured_frf`), i.e. the zeros of
+    the load-cell force's FRF to the shaker coil. The shaker's own dynamics drop out, which is
+    why an analyser divides by the load cell. Computed as the transmission zeros of the
+    friction-free linearisation, from the generalised eigenproblem of its Rosenbrock pencil;
+    each comes with its largest joint-DOF shares."""
+    import scipy.linalg
+
+    from .linear import _actuator, load_cell_force_rows
+
+    d = settled_data(m)
+    ss = linearize(m, d)
+    rows, w = load_cell_force_rows(m)
+    a = _actuator(m, "shaker", "shaker")
+    n = ss.A.shape[0]
+    pencil = np.block([[ss.A, ss.B[:, [a]]], [(w @ ss.C[rows])[None], (w @ ss.D[rows][:, [a]])[None]]])
+    lhs = np.zeros_like(pencil)
+    lhs[:n, :n] = np.eye(n)
+    lam, vectors = scipy.linalg.eig(pencil, lhs)
+    names = _dof_names(m)
+    out = []
+    for k in np.flatnonzero(np.isfinite(lam) & (np.abs(lam) > 1e-12)):
+        s = np.log(complex(lam[k])) / ss.timestep
+        fk = abs(s) / (2 * math.pi)
+        if s.imag > 0 and fk < f_max_hz:
+            v = np.abs(vectors[: m.nv, k])
+            v /= np.linalg.norm(v)
+            top = np.argsort(-v)[:n_shape]
+            out.append(DrivenMode(float(fk), float(-s.real / abs(s)), {names[i]: float(v[i]) for i in top}))
+    return sorted(out, key=lambda q: q.frequency_hz)
+
+
+def _dof_names(m: mujoco.MjModel) -> list[str]:
+    """One name per DOF: the joint's, with [k] for the components of free and ball joints."""
+    names = []
+    for j in range(m.njnt):
+        n = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3}.get(m.jnt_type[j], 1)
+        names += [m.joint(j).name if n == 1 else f"{m.joint(j).name}[{k}]" for k in range(n)]
+    return names
 
 
 def first_vertical_mode(modes) -> tuple[float, float, float]:
@@ -159,7 +206,7 @@ def _quarter_car_twin() -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The reduced twin: ``assembled`` with ``reduction="quarter_car"`` (rigid arms, steering
     and wheel spin locked), the normal damper, friction-free, its bearing terms removed, and
     its settled state."""
-    from .assembly import _id, settled_data
+    from .assembly import _id
 
     m = build("assembled", excitation="virtual", reduction="quarter_car", damper="normal", friction=False)
     bearing = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")

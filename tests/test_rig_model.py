@@ -332,6 +332,31 @@ def test_mode_visibility_estimates_a_dominant_modes_peak():
     assert all(q.peak_receptance_m_per_n < 0.2 * top.peak_receptance_m_per_n for q in modes if q is not top)
 
 
+def test_force_driven_modes_are_the_zeros_of_the_load_cell_force():
+    """The suspension alone on the stinger: at each force-driven mode (an eigenvalue lambda of
+    the discrete linearisation's Rosenbrock pencil) the load cell's force per coil force
+    vanishes, against its size on the frequency axis; these are the poles of response /
+    load-cell force, what the rig measures."""
+    from rig.checks import force_driven_modes
+    from rig.linear import _actuator, load_cell_force_rows
+
+    m = model("suspension_only", (), friction=False)
+    modes = [q for q in force_driven_modes(m, 60.0) if q.frequency_hz > 5.0]
+    assert len(modes) >= 3  # the bearing's tilt, the bracket's rocking, the shock-seal bounce
+    ss = linearize(m, settled_data(m))
+    rows, w = load_cell_force_rows(m)
+    c, b = w @ ss.C[rows], ss.B[:, _actuator(m, "shaker", "shaker")]
+    n = ss.A.shape[0]
+
+    def force(z):
+        return c @ np.linalg.solve(z * np.eye(n) - ss.A, b)
+
+    on_axis = max(abs(force(np.exp(2j * np.pi * f * ss.timestep))) for f in np.linspace(5.0, 60.0, 56))
+    for q in modes:
+        s = 2 * np.pi * q.frequency_hz * (-q.damping_ratio + 1j * np.sqrt(1.0 - q.damping_ratio**2))
+        assert abs(force(np.exp(s * ss.timestep))) < 1e-5 * on_axis
+
+
 def test_motion_ratio_is_the_linkages_and_puts_table_4s_damping_at_the_wheel():
     """The normal damper is set at the shock as 17.6 N s/m (Table 4's c_s) over the motion
     ratio squared; with the ratio the linkage has, the reduced twin's Rayleigh damping at the
@@ -398,11 +423,20 @@ def test_spec_edit_reaches_the_compiled_settled_car():
     its restraint adds one mode below 30 Hz."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "experiments"))
     from plate_dofs import plate_yaw
-    from steer_spin import pair_only
 
     from rig.checks import linear_modes
+    from rig.variants import without_plate_tilt_and_bracket_rocking as pair_only
 
     base = rig.build("assembled", stinger="short", friction=False, spec_edit=pair_only)
     edited = rig.build("assembled", stinger="short", friction=False, spec_edit=plate_yaw(300.0))
     assert mujoco.mj_name2id(edited, mujoco.mjtObj.mjOBJ_JOINT, "plate_yaw") >= 0 and edited.nv == base.nv + 1
     assert len(linear_modes(edited, 30.0)) == len(linear_modes(base, 30.0)) + 1
+
+
+def test_added_joint_refuses_a_negative_stiffness_and_an_unknown_body():
+    from rig.variants import added_joint
+
+    with pytest.raises(ValueError, match="stiffness and damping"):
+        added_joint("bearing_plate", "plate_yaw", (0, 0, 1), (0, 0, 0), stiffness=-1.0, damping=0.0)
+    with pytest.raises(ValueError, match="no body 'plate'"):
+        rig.build("bare", spec_edit=added_joint("plate", "plate_yaw", (0, 0, 1), (0, 0, 0), stiffness=1.0, damping=0.0))

@@ -37,7 +37,7 @@
            level with the lower pivots: the upper pivots then move fore-aft against the lower
            ones, as the seed measured near the chassis (Fig 91: upper and lower arms out of
            phase in x), while the hub translates (Fig 92: in phase near the hub). Stiffness and
-           damping from models/calibration.json (arm_joints.bracket_pitch). -->
+           damping from models/calibration.json (bracket_mount.pitch). -->
       <joint name="bracket_pitch" class="arm" pos="0 -0.165 0.040" axis="0 1 0"/>
 
       <!-- Lower A-arm. The pivot axis through the front and back pivots is pitched (anti-dive):

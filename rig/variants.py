@@ -1,0 +1,74 @@
+"""Spec edits for what-if studies: pass one to ``rig.build(config, spec_edit=...)``.
+
+The twin's freedoms live in models/mjcf; a study that asks "what if the rig had one more (or one
+fewer)" edits the composed spec before it is compiled and settled, so the variant goes through
+the same settling, preloads and linearisation as every configuration.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import mujoco
+
+__all__ = ["SpecEdit", "added_joint", "chained", "without_joints", "without_plate_tilt_and_bracket_rocking"]
+
+SpecEdit = Callable[[mujoco.MjSpec], None]
+
+
+def without_joints(*names: str) -> SpecEdit:
+    """An edit removing the named joints (the freedoms locked). A joint the configuration has
+    already dropped (two bearings lock the plate's tilt; the reduced twins have rigid arms and
+    bracket) is skipped; a name that is neither there nor one of those is refused when the edit
+    runs."""
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        for name in names:
+            joint = spec.joint(name)
+            if joint is not None:
+                spec.delete(joint)
+            elif name not in _DROPPED_BY_SOME_CONFIGURATIONS:
+                raise ValueError(f"the spec has no joint {name!r} to remove")
+
+    return edit
+
+
+_DROPPED_BY_SOME_CONFIGURATIONS = ("plate_pitch", "corner/bracket_pitch")
+
+#: The twin without the single bearing's fore-aft tilt (rig.xml ``plate_pitch``) and the
+#: bracket's fore-aft rocking (corner.xml ``bracket_pitch``): the twin as it was before those two
+#: 10-20 Hz freedoms were added, which the steer/spin and plate studies were written for.
+without_plate_tilt_and_bracket_rocking = without_joints("plate_pitch", "corner/bracket_pitch")
+
+
+def added_joint(body: str, name: str, axis: Sequence[float], pos: Sequence[float], *, stiffness: float,
+                damping: float, slide: bool = False) -> SpecEdit:
+    """An edit adding a hinge (or, with ``slide``, a slide joint) to ``body``: axis and position
+    in the body frame (the corner frame for every body of the twin), restrained by a spring of
+    ``stiffness`` (N m/rad or N/m) and a damper of ``damping`` (N m s/rad or N s/m) about its
+    reference (zero) position."""
+    if stiffness < 0 or damping < 0:
+        raise ValueError(f"joint {name!r}: stiffness and damping must be >= 0, got {stiffness}, {damping}")
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        parent = spec.body(body)
+        if parent is None:
+            raise ValueError(f"the spec has no body {body!r} to add joint {name!r} to")
+        j = parent.add_joint()
+        j.name = name
+        j.type = mujoco.mjtJoint.mjJNT_SLIDE if slide else mujoco.mjtJoint.mjJNT_HINGE
+        j.axis, j.pos = [float(v) for v in axis], [float(v) for v in pos]
+        j.stiffness = [float(stiffness), 0.0, 0.0]
+        j.damping = [float(damping), 0.0, 0.0]
+
+    return edit
+
+
+def chained(*edits: SpecEdit) -> SpecEdit:
+    """One edit applying ``edits`` in order."""
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        for e in edits:
+            e(spec)
+
+    return edit
