@@ -24,7 +24,7 @@ import fbs
 from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, compile_with_settled_key, _id, _settle, _spec, _tendon_force
 from .linear import linear_frf
 
-__all__ = ["PROBE_MASS_KG", "TRANSLATION_DOFS", "overhead_wire_frf"]
+__all__ = ["PROBE_MASS_KG", "TRANSLATION_DOFS", "overhead_wire_frf", "wire_as_dead_load"]
 
 #: The probe is light next to the suspension (about 2 kg) so that the fixture dominates the
 #: probe's FRF; its mass is decoupled exactly, so its value does not matter otherwise.
@@ -109,3 +109,44 @@ def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
     on_wire = linear_frf(m, inputs=dofs, outputs=dofs, frequency_hz=f)
     probe = linear_frf(free, inputs=dofs, outputs=dofs, frequency_hz=f)
     return fbs.decouple(on_wire, probe, interface=dofs)
+
+
+def wire_as_dead_load(suspension: mujoco.MjModel) -> mujoco.MjModel:
+    """The hung suspension with the overhead wire's static pull applied as a dead load at the hub
+    instead, at the same settled pose: the ideal support that decoupling the wire
+    (`overhead_wire_frf`) should leave.
+
+    The ``dead_load`` support is not quite that: it carries the assembled car's hub load, while
+    the hung suspension's wire slack is solved for the plate's design height, and the two loads
+    differ by micronewtons. Lightly damped modes (the bracket's rocking, damping ratio 0.007)
+    show that as about 1e-3 of an FRF entry's peak.
+
+    ``suspension`` is a built ``suspension_only`` model with ``support="overhead_wire"`` and
+    ``static_wrench="tire"`` (so that it has the hub's dead-load actuators).
+    """
+    from .assembly import settled_data
+
+    wire = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    loads = [mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_ACTUATOR, f"dead_load:{axis}") for axis in "xyz"]
+    if wire < 0 or min(loads) < 0:
+        raise ValueError("wire_as_dead_load needs a suspension_only model with support='overhead_wire' and static_wrench='tire'")
+    d = settled_data(suspension)
+    hub = _id(suspension, mujoco.mjtObj.mjOBJ_SITE, "corner/hub")
+    drive = _id(suspension, mujoco.mjtObj.mjOBJ_SITE, "shaker/drive")
+    u = d.site_xpos[drive] - d.site_xpos[hub]
+    pull = -_tendon_force(suspension, d, wire) * u / np.linalg.norm(u)  # N, on the hub
+    m = suspension.__copy__()
+    m.tendon_stiffness[wire] = 0.0
+    m.tendon_damping[wire] = 0.0
+    for a, value in zip(loads, pull):
+        m.actuator_biasprm[a, 0] += value
+    # The shaker's armature, no longer pulled, is connected to nothing: its flexure's rest
+    # position moves so that it stays where it hung, under its own weight alone.
+    arm = _id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+    free = mujoco.MjData(m)
+    free.qpos[:], free.act[:] = d.qpos, d.act
+    mujoco.mj_forward(m, free)
+    dof = m.jnt_dofadr[arm]
+    net = free.qfrc_passive[dof] + free.qfrc_actuator[dof] - free.qfrc_bias[dof]
+    m.qpos_spring[m.jnt_qposadr[arm]] -= net / m.jnt_stiffness[arm]
+    return m

@@ -11,7 +11,7 @@ import fbs
 import rig
 from rig.assembly import _tendon_force
 from rig.checks import HUB_INTERFACE
-from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf
+from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf, wire_as_dead_load
 
 F_HZ = np.linspace(2.0, 60.0, 59)
 
@@ -36,22 +36,30 @@ def test_overhead_wire_frf_is_the_wire_in_series_with_the_armature_and_its_pendu
     assert Z[2, 2].real == pytest.approx(axial, rel=1e-2)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known regression, cause not found: since the bracket's rocking and the plate's tilt were added "
-    "the decoupled suspension differs from the dead-load one by 9.8e-4 of an entry's peak on the hub x "
-    "entries at the 19 Hz bracket mode (was 1.5e-9; the same with linearisation steps 1e-6 and 1e-4, "
-    "and the settled poses agree to 1e-10 m); the full-interface decoupled tire of "
-    "experiments/suspension_known.py stays within 1e-5"))
 def test_decoupling_the_wire_gives_the_suspension_on_an_ideal_support(hung):
+    """The hung suspension less the wire fixture is the suspension with the wire's static pull
+    as a dead load at the same pose (`wire_as_dead_load`)."""
     hub = list(HUB_INTERFACE)
     on_wire = rig.linear_frf(hung, inputs=hub, outputs=hub, frequency_hz=F_HZ)
     alone = fbs.decouple(on_wire, overhead_wire_frf(hung, F_HZ), interface=list(TRANSLATION_DOFS))
-    ideal = rig.linear_frf(rig.build("suspension_only", support="dead_load", friction=False), inputs=hub, outputs=hub, frequency_hz=F_HZ)
+    ideal = rig.linear_frf(wire_as_dead_load(hung), inputs=hub, outputs=hub, frequency_hz=F_HZ)
     err = np.abs(alone.H - ideal.H).max(axis=0) / np.abs(ideal.H).max(axis=0)
-    assert err.max() < 1e-6  # measured 1.5e-9
+    assert err.max() < 1e-6  # measured 3.4e-7
     # The wire itself is far from negligible: without decoupling it the error is large.
     raw = np.abs(on_wire.H - ideal.H).max(axis=0) / np.abs(ideal.H).max(axis=0)
     assert raw.max() > 1e-2
+
+
+def test_the_wire_as_a_dead_load_holds_the_hung_pose_and_needs_the_static_wrench(hung):
+    """Its pull replaces the wire exactly: the hung pose is still at rest, and a hung model
+    without the hub's dead-load actuators is refused by name."""
+    from rig.assembly import _step_residual
+
+    m = wire_as_dead_load(hung)
+    d = rig.settled_data(hung)
+    assert _step_residual(m, d.qpos, d.act) < 1e-9
+    with pytest.raises(ValueError, match="static_wrench='tire'"):
+        wire_as_dead_load(rig.build("suspension_only", support="overhead_wire", friction=False))
 
 
 def test_overhead_wire_frf_refuses_another_configuration():
