@@ -20,14 +20,12 @@ peaks (on the stinger):
 * ``plate_roll``: the plate rolling about the rail line (X through the bearing): both rails
   stand on that line, so a second bearing would stiffen this tilt but not lock it.
 
-Measured at commit e0c9837, before the recalibration with those two freedoms (the re-run
-numbers differ, and `report.md` lists them): at 300 N m/rad the yaw puts three peaks in
-10-20 Hz (10.71, 15.28, 19.2 Hz), but
-the yaw, roll and steer modes couple through the tread, and the closest triplet of eigenvalues
-is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows as a 34 Hz peak of the car. The
-bracket roll's mode sits near 32 Hz and pulls the first vertical mode down to 5.8-6.4 Hz; the
-plate roll's modes sit at 34-48 Hz (300-1000 N m/rad): the tire holds the hub and the
-suspension restrains the tilt, so neither comes into the band.
+Measured (244 s): the base twin has one 10-20 Hz peak (14.97 Hz); at 300 N m/rad the yaw puts
+two there (14.88, 17.28 Hz), but the yaw, roll and steer modes couple through the tread, and
+the closest triplet of eigenvalues is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows
+as a 34.0 Hz peak of the car. The bracket roll's mode sits near 32 Hz and pulls the first
+vertical mode down to 5.83-6.46 Hz; the plate roll's modes sit at 34-48 Hz (300-1000 N m/rad):
+the tire holds the hub and the suspension restrains the tilt, so neither comes into the band.
 
     python experiments/plate_dofs.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """

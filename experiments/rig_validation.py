@@ -99,11 +99,33 @@ def phase_figure(path: Path, frf, frequency_hz) -> None:
     plt.close(fig)
 
 
-def phase_split_deg(frf, a: str, b: str, axis: str, lo: float, hi: float, f) -> float:
-    """Largest |phase difference| (deg, wrapped) between two points' responses in [lo, hi] Hz."""
+def phase_split_deg(frf, a: str, b: str, axis: str, lo: float, hi: float, f) -> np.ndarray:
+    """|Phase difference| (deg, wrapped to 0-180) between two points' responses, per line in
+    [lo, hi] Hz."""
     band = (f >= lo) & (f <= hi)
-    d = np.angle(frf.response(f"{a}:{axis}", "loadcell")[band] / frf.response(f"{b}:{axis}", "loadcell")[band])
-    return float(np.degrees(np.abs(d)).max())
+    return np.degrees(np.abs(np.angle(frf.response(f"{a}:{axis}", "loadcell")[band] / frf.response(f"{b}:{axis}", "loadcell")[band])))
+
+
+#: The seed's phase observations (Figs 88-92): key -> (point a, point b, axis, band Hz, what the seed saw).
+PHASE_PAIRS = {
+    "lca_front_back_near_chassis_z": ("lca_chassis_front", "lca_chassis_back", "z", (5, 60), "in phase (Fig 88)"),
+    "lca_front_back_near_hub_z": ("lca_hub_front", "lca_hub_back", "z", (14, 60), "slight split above 14 Hz (Fig 89)"),
+    "uca_lca_near_chassis_x": ("uca_chassis", "lca_chassis_front", "x", (5, 60), "out of phase (Fig 91)"),
+    "uca_lca_near_hub_x": ("uca_hub", "lca_hub_front", "x", (5, 60), "in phase except 20-30 Hz (Fig 92)"),
+    "uca_lca_near_hub_x_20_30_hz": ("uca_hub", "lca_hub_front", "x", (20, 30), "out of phase there (Fig 92)"),
+}
+
+
+def phase_summary(frf, f) -> dict:
+    """Per pair of `PHASE_PAIRS`: the median and largest split over its band and the share of its
+    lines in phase (split < 45 deg) and out of phase (> 135 deg). The seed reads its phase plots
+    over most of the band; single lines at a mode's anti-resonance swing to 180 deg."""
+    out = {}
+    for key, (a, b, axis, (lo, hi), _) in PHASE_PAIRS.items():
+        split = phase_split_deg(frf, a, b, axis, lo, hi, f)
+        out[key] = {"median_deg": float(np.median(split)), "largest_deg": float(split.max()),
+                    "share_in_phase": float(np.mean(split < 45.0)), "share_out_of_phase": float(np.mean(split > 135.0))}
+    return out
 
 
 def visible(f_mode: float, zeta: float, peaks) -> bool:
@@ -146,16 +168,13 @@ def main(argv=None) -> int:
         "tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_stock")), 20, 60),
         "soft_tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_soft")), 20, 60),
         "suspension_alone_peaks_hz": in_band(peak_frequencies(f, acc("suspension_alone")), 20, 60),
+        # Fig 103: the suspension alone's anti-resonances (peaks of 1 / H) where the car peaks.
+        "suspension_alone_antiresonances_10_20_hz": in_band(peak_frequencies(f, 1.0 / acc("suspension_alone")), 10, 20),
         "stiff_spring_max_db_change": {
             band: float(np.max(np.abs(20 * np.log10(np.abs(acc("assembled_stiff_spring")[sel] / acc("assembled_short_stinger")[sel])))))
             for band, sel in (("5_10_hz", (f >= 5) & (f < 10)), ("10_20_hz", (f >= 10) & (f <= 20)), ("20_60_hz", f > 20))
         },
-        "arm_phase_split_deg": {
-            "lca_front_back_near_chassis_z_5_60_hz": phase_split_deg(short, "lca_chassis_front", "lca_chassis_back", "z", 5, 60, f),
-            "lca_front_back_near_hub_z_14_60_hz": phase_split_deg(short, "lca_hub_front", "lca_hub_back", "z", 14, 60, f),
-            "uca_lca_near_chassis_x_5_60_hz": phase_split_deg(short, "uca_chassis", "lca_chassis_front", "x", 5, 60, f),
-            "uca_lca_near_hub_x_5_60_hz": phase_split_deg(short, "uca_hub", "lca_hub_front", "x", 5, 60, f),
-        },
+        "arm_phase": phase_summary(short, f),
     }
     for k in ("tire_alone_peak_hz", "soft_tire_alone_peak_hz"):
         summary[k] = summary[k][0] if len(summary[k]) == 1 else summary[k]
@@ -192,17 +211,16 @@ def main(argv=None) -> int:
         ("stock tire alone (Hz)", 47.3, summary["tire_alone_peak_hz"], ""),
         ("soft tire alone (Hz)", 39.8, summary["soft_tire_alone_peak_hz"], ""),
         ("suspension alone 20-60 Hz (Hz)", SEED["suspension_alone_peaks_hz"], summary["suspension_alone_peaks_hz"] or "none", ""),
+        ("suspension alone anti-resonances 10-20 Hz (Hz)", "at the car's 10-20 Hz peaks (Fig 103)",
+         summary["suspension_alone_antiresonances_10_20_hz"] or "none", f"car: {', '.join(map(str, summary['arm_peaks_hz']))}"),
         ("stiff spring 1538 N/m: largest hub z change 5-10 / 10-20 / 20-60 Hz (dB)", "only in 10-20 Hz (Figs 99-102)",
          " / ".join(f"{summary['stiff_spring_max_db_change'][b]:.2f}" for b in ("5_10_hz", "10_20_hz", "20_60_hz")), ""),
-        ("arm phase: lower arm front vs back near the chassis, z, 5-60 Hz (deg)", "in phase (Fig 88)",
-         round(summary["arm_phase_split_deg"]["lca_front_back_near_chassis_z_5_60_hz"], 1), "largest split"),
-        ("arm phase: lower arm front vs back near the hub, z, 14-60 Hz (deg)", "slight split above 14 Hz (Fig 89)",
-         round(summary["arm_phase_split_deg"]["lca_front_back_near_hub_z_14_60_hz"], 1), "largest split"),
-        ("arm phase: upper vs lower arm near the chassis, x, 5-60 Hz (deg)", "out of phase (Fig 91)",
-         round(summary["arm_phase_split_deg"]["uca_lca_near_chassis_x_5_60_hz"], 1), "largest split"),
-        ("arm phase: upper vs lower arm near the hub, x, 5-60 Hz (deg)", "in phase except 20-30 Hz (Fig 92)",
-         round(summary["arm_phase_split_deg"]["uca_lca_near_hub_x_5_60_hz"], 1), "largest split"),
     ]
+    for key, (a, b, axis, (lo, hi), seed) in PHASE_PAIRS.items():
+        q = summary["arm_phase"][key]
+        rows.append((f"arm phase: {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)", seed, round(q["median_deg"], 1),
+                     f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on {100 * q['share_out_of_phase']:.0f} %; "
+                     f"largest {q['largest_deg']:.1f}"))
     write_report(args.out, "Rig validation (seed §5.3.1) on the virtual rig", rows,
                  notes="Linearised measured FRFs of the friction-free twin. Regenerate: `python experiments/rig_validation.py`.")
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
