@@ -21,8 +21,7 @@ top):
 * ``bracket_lateral``: the bracket sliding along Y on the plate (slide joint);
 * ``bracket_yaw_and_lateral``: the first and the last together, solved for 52 and 57 Hz.
 
-Each freedom's damping is chosen (0.01 N m s/rad, 2 N s/m), so the levels are indicative; the
-frequencies are not sensitive to it.
+Each freedom's damping is chosen (0.01 N m s/rad, 2 N s/m), so the peak levels are indicative.
 
     python experiments/suspension_alone_dofs.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
 """

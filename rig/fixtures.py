@@ -21,7 +21,7 @@ import numpy as np
 
 import fbs
 
-from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, compile_with_settled_key, _id, _settle, _spec, _tendon_force
+from .assembly import GRAVITY, SHAKER_ABOVE_HUB_M, _add_dead_load, _add_hub_actuators, _add_wire, compile_with_settled_key, _id, _settle, _spec, _tendon_force, settled_data
 from .linear import linear_frf
 
 __all__ = ["PROBE_MASS_KG", "TRANSLATION_DOFS", "overhead_wire_frf", "wire_as_dead_load"]
@@ -68,8 +68,6 @@ def overhead_wire_frf(suspension: mujoco.MjModel, frequency_hz) -> fbs.FRF:
     ``suspension`` is a built ``suspension_only`` model with ``support="overhead_wire"``; the
     probe hangs where its settled hub is, on a wire with the same slack length and tension.
     """
-    from .assembly import settled_data
-
     wire = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_TENDON, "wire")
     hub = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_SITE, "corner/hub")
     armature = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
@@ -124,8 +122,6 @@ def wire_as_dead_load(suspension: mujoco.MjModel) -> mujoco.MjModel:
     ``suspension`` is a built ``suspension_only`` model with ``support="overhead_wire"`` and
     ``static_wrench="tire"`` (so that it has the hub's dead-load actuators).
     """
-    from .assembly import settled_data
-
     wire = mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_TENDON, "wire")
     loads = [mujoco.mj_name2id(suspension, mujoco.mjtObj.mjOBJ_ACTUATOR, f"dead_load:{axis}") for axis in "xyz"]
     if wire < 0 or min(loads) < 0:
