@@ -11,7 +11,7 @@ from typing import Callable, Sequence
 
 import mujoco
 
-__all__ = ["SpecEdit", "added_joint", "chained", "without_joints", "without_plate_tilt_and_bracket_rocking"]
+__all__ = ["SpecEdit", "added_joint", "chained", "moved_joint", "without_joints", "without_plate_tilt_and_bracket_rocking"]
 
 SpecEdit = Callable[[mujoco.MjSpec], None]
 
@@ -60,6 +60,18 @@ def added_joint(body: str, name: str, axis: Sequence[float], pos: Sequence[float
         j.axis, j.pos = [float(v) for v in axis], [float(v) for v in pos]
         j.stiffness = [float(stiffness), 0.0, 0.0]
         j.damping = [float(damping), 0.0, 0.0]
+
+    return edit
+
+
+def moved_joint(name: str, pos: Sequence[float]) -> SpecEdit:
+    """An edit moving joint ``name`` (a hinge's axis, in its body's frame) to ``pos``."""
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        joint = spec.joint(name)
+        if joint is None:
+            raise ValueError(f"the spec has no joint {name!r} to move")
+        joint.pos = [float(v) for v in pos]
 
     return edit
 

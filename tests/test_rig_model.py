@@ -440,3 +440,16 @@ def test_added_joint_refuses_a_negative_stiffness_and_an_unknown_body():
         added_joint("bearing_plate", "plate_yaw", (0, 0, 1), (0, 0, 0), stiffness=-1.0, damping=0.0)
     with pytest.raises(ValueError, match="no body 'plate'"):
         rig.build("bare", spec_edit=added_joint("plate", "plate_yaw", (0, 0, 1), (0, 0, 0), stiffness=1.0, damping=0.0))
+
+
+def test_moved_joint_moves_the_axis_and_refuses_an_unknown_joint():
+    from rig.assembly import build_spec
+    from rig.variants import moved_joint
+
+    spec, _ = build_spec("assembled", friction=False)
+    moved_joint("corner/bracket_pitch", (0.0, -0.165, 0.085))(spec)
+    m = spec.compile()
+    j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "corner/bracket_pitch")
+    assert m.jnt_pos[j] == pytest.approx([0.0, -0.165, 0.085])  # in the chassis frame
+    with pytest.raises(ValueError, match="no joint 'bracket_roll'"):
+        moved_joint("bracket_roll", (0, 0, 0))(spec)

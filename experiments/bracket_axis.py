@@ -1,0 +1,98 @@
+"""What-if: the height of the bracket's rocking axis against the seed's arm phase tests (Figs 91-92).
+
+The calibrated twin's bracket rocks fore-aft (corner.xml ``bracket_pitch``) about a lateral axis
+level with the lower pivots (z = 0.040 m). The seed saw the upper and lower arms out of phase in
+x near the chassis over most of the band (Fig 91) and in phase near the hub except 20-30 Hz
+(Fig 92); the twin reproduces Fig 92 but not Fig 91 (`experiments/rig_validation.py`). This
+study moves the axis up (`rig.variants.moved_joint`) and scales the rocking's stiffness, and
+reports for the assembled car (short stinger, one bearing, friction-free) its peaks and the
+two phase tests, read as `rig_validation.phase_summary` reads them (median split over the band,
+share of lines beyond 135 deg). The other calibrated values stay: a height that gives both
+phase tests and the 10-20 Hz triplet would need a stage-2 refit.
+
+    python experiments/bracket_axis.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import rig
+from calibrate import VERTICAL_KNOBS, Calibration
+from fbs.peaks import peak_frequencies
+from rig.linear import measured_frf
+from rig.report import parse_study, study_parser, write_report, write_summary
+from rig.store import StoredFRF, provenance, write_frfs
+from rig.variants import moved_joint
+from rig_validation import phase_split_deg
+
+HEIGHTS_M = (0.040, 0.060, 0.085, 0.110)  # the lower pivots are at 0.038-0.052 m, the upper at 0.110-0.121 m
+STIFFNESS_SCALES = (0.5, 1.0, 2.0)
+BRACKET_AXIS_XY = (0.0, -0.165)  # corner.xml
+OUTPUTS = ["hub:z", "uca_chassis:x", "lca_chassis_front:x", "uca_hub:x", "lca_hub_front:x"]
+
+
+def measure(height_m: float, f: np.ndarray):
+    m = rig.build("assembled", stinger="short", friction=False, spec_edit=moved_joint("corner/bracket_pitch", (*BRACKET_AXIS_XY, height_m)))
+    frf = measured_frf(m, outputs=OUTPUTS, frequency_hz=f)
+    chassis = phase_split_deg(frf, "uca_chassis", "lca_chassis_front", "x", 5, 60, f)
+    hub = phase_split_deg(frf, "uca_hub", "lca_hub_front", "x", 20, 30, f)
+    peaks = [round(p, 2) for p in peak_frequencies(f, frf.response("hub:z", "loadcell"))]
+    return frf, {"peaks_hz": peaks, "peaks_10_20_hz": [p for p in peaks if 10 <= p <= 20],
+                 "chassis_x_median_split_deg": float(np.median(chassis)), "chassis_x_share_out_of_phase": float(np.mean(chassis > 135)),
+                 "hub_x_20_30_median_split_deg": float(np.median(hub)), "hub_x_20_30_share_out_of_phase": float(np.mean(hub > 135))}
+
+
+def main(argv=None) -> int:
+    args = parse_study(study_parser(__doc__, "bracket_axis"), argv)
+    t0 = time.perf_counter()
+    f = np.arange(5.0, 60.0 + 1e-9, args.df)
+    results, frfs = {}, {}
+    with Calibration() as cal:
+        path = VERTICAL_KNOBS["bracket_pitch"]
+        k0 = cal.get(path)
+        for h in HEIGHTS_M:
+            for s in STIFFNESS_SCALES:
+                name = f"z{h:.3f}_k{s:g}"
+                cal.set(path, k0 * s)
+                cal.changed()
+                try:
+                    frfs[name], results[name] = measure(h, f)
+                except RuntimeError as e:  # a variant that does not settle is reported, not fatal
+                    results[name] = {"error": str(e)}
+                r = results[name]
+                print(f"  axis z {h:.3f} m, stiffness x{s:g}: " + (r.get("error") or
+                      f"10-20 Hz {r['peaks_10_20_hz']}, chassis x {r['chassis_x_median_split_deg']:.1f} deg "
+                      f"({100 * r['chassis_x_share_out_of_phase']:.0f} % out), hub x 20-30 Hz {r['hub_x_20_30_median_split_deg']:.1f} deg "
+                      f"({100 * r['hub_x_20_30_share_out_of_phase']:.0f} % out)"), flush=True)
+        cal.set(path, k0)
+    summary = {"stiffness_n_m_per_rad_calibrated": k0, "variants": results, "wall_s": time.perf_counter() - t0}
+    write_summary(args.out, summary)
+    write_frfs(args.out / "frfs.h5", {n: StoredFRF(x, provenance=provenance({"variant": n, "method": "linearised measured FRF"})) for n, x in frfs.items()})
+    if args.rerun:
+        from rig.viewer import save_frfs
+
+        save_frfs(args.rerun, frfs)
+    rows = []
+    for name, r in results.items():
+        if "error" in r:
+            rows.append((name, "", r["error"], ""))
+            continue
+        rows.append((f"{name}: peaks 10-20 Hz (Hz)", "13.5, 14.7, 16.5", ", ".join(map(str, r["peaks_10_20_hz"])) or "none",
+                     f"all: {', '.join(map(str, r['peaks_hz']))}"))
+        rows.append((f"{name}: upper vs lower arm near the chassis, x, 5-60 Hz, median split (deg)", "out of phase (Fig 91)",
+                     round(r["chassis_x_median_split_deg"], 1), f"{100 * r['chassis_x_share_out_of_phase']:.0f} % of lines beyond 135 deg"))
+        rows.append((f"{name}: upper vs lower arm near the hub, x, 20-30 Hz, median split (deg)", "out of phase (Fig 92)",
+                     round(r["hub_x_20_30_median_split_deg"], 1), f"{100 * r['hub_x_20_30_share_out_of_phase']:.0f} % of lines beyond 135 deg"))
+    write_report(args.out, "The bracket's rocking axis against the arm phase tests", rows,
+                 notes="Assembled car, short stinger, one bearing, linearised; zN = axis height (m), kS = the rocking's "
+                       "stiffness times S. Regenerate: `python experiments/bracket_axis.py`.")
+    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
