@@ -6,7 +6,7 @@ x near the chassis over most of the band (Fig 91) and in phase near the hub exce
 (Fig 92); the twin reproduces Fig 92 but not Fig 91 (`experiments/rig_validation.py`). This
 study moves the axis up (`rig.variants.moved_joint`) and scales the rocking's stiffness, and
 reports for the assembled car (short stinger, one bearing, friction-free) its peaks and the
-two phase tests, read as `rig_validation.phase_summary` reads them (median split over the band,
+two phase tests, from `rig_validation.phase_summary` (median split over the band,
 share of lines beyond 135 deg). The other calibrated values stay: a height that gives both
 phase tests and the 10-20 Hz triplet would need a stage-2 refit.
 
@@ -27,23 +27,23 @@ from rig.linear import measured_frf
 from rig.report import parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import moved_joint
-from rig_validation import phase_split_deg
+from rig_validation import ARM_POINTS, phase_summary
 
 HEIGHTS_M = (0.040, 0.060, 0.085, 0.110)  # the lower pivots are at 0.038-0.052 m, the upper at 0.110-0.121 m
 STIFFNESS_SCALES = (0.5, 1.0, 2.0)
 BRACKET_AXIS_XY = (0.0, -0.165)  # corner.xml
-OUTPUTS = ["hub:z", "uca_chassis:x", "lca_chassis_front:x", "uca_hub:x", "lca_hub_front:x"]
+OUTPUTS = ["hub:z"] + [f"{p}:{a}" for p in ARM_POINTS for a in "xz"]
 
 
 def measure(height_m: float, f: np.ndarray):
     m = rig.build("assembled", stinger="short", friction=False, spec_edit=moved_joint("corner/bracket_pitch", (*BRACKET_AXIS_XY, height_m)))
     frf = measured_frf(m, outputs=OUTPUTS, frequency_hz=f)
-    chassis = phase_split_deg(frf, "uca_chassis", "lca_chassis_front", "x", 5, 60, f)
-    hub = phase_split_deg(frf, "uca_hub", "lca_hub_front", "x", 20, 30, f)
+    phase = phase_summary(frf, f)  # rig_validation's reading of the phase tests
+    chassis, hub = phase["uca_lca_near_chassis_x"], phase["uca_lca_near_hub_x_20_30_hz"]
     peaks = [round(p, 2) for p in peak_frequencies(f, frf.response("hub:z", "loadcell"))]
     return frf, {"peaks_hz": peaks, "peaks_10_20_hz": [p for p in peaks if 10 <= p <= 20],
-                 "chassis_x_median_split_deg": float(np.median(chassis)), "chassis_x_share_out_of_phase": float(np.mean(chassis > 135)),
-                 "hub_x_20_30_median_split_deg": float(np.median(hub)), "hub_x_20_30_share_out_of_phase": float(np.mean(hub > 135))}
+                 "chassis_x_median_split_deg": chassis["median_deg"], "chassis_x_share_out_of_phase": chassis["share_out_of_phase"],
+                 "hub_x_20_30_median_split_deg": hub["median_deg"], "hub_x_20_30_share_out_of_phase": hub["share_out_of_phase"]}
 
 
 def main(argv=None) -> int:
