@@ -24,10 +24,10 @@ import rig
 from calibrate import VERTICAL_KNOBS, Calibration
 from fbs.peaks import peak_frequencies
 from rig.linear import measured_frf
-from rig.report import parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import moved_joint
-from rig_validation import ARM_POINTS, phase_summary
+from rig_validation import ARM_POINTS, phase_figure, phase_summary
 
 HEIGHTS_M = (0.040, 0.060, 0.085, 0.110)  # the lower pivots are at 0.038-0.052 m, the upper at 0.110-0.121 m
 STIFFNESS_SCALES = (0.5, 1.0, 2.0)
@@ -72,6 +72,11 @@ def main(argv=None) -> int:
     summary = {"stiffness_n_m_per_rad_calibrated": k0, "variants": results, "wall_s": time.perf_counter() - t0}
     write_summary(args.out, summary)
     write_frfs(args.out / "frfs.h5", {n: StoredFRF(x, provenance=provenance({"variant": n, "method": "linearised measured FRF"})) for n, x in frfs.items()})
+    bode_figure(args.out / "hub_accelerance.png", [Curve(f, x.response("hub:z", "loadcell"), n) for n, x in frfs.items() if n.endswith("_k1")],
+                title="assembled, short stinger: hub z per load-cell force, rocking axis height", ylabel="accelerance (1/kg)")
+    for name in ("z0.040_k1", "z0.085_k0.5"):  # the calibrated twin and a raised, softer axis
+        if name in frfs:
+            phase_figure(args.out / f"arm_phase_{name}.png", frfs[name], f)
     if args.rerun:
         from rig.viewer import save_frfs
 
