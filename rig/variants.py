@@ -7,11 +7,12 @@ the same settling, preloads and linearisation as every configuration.
 
 from __future__ import annotations
 
+import math
 from typing import Callable, Sequence
 
 import mujoco
 
-__all__ = ["SpecEdit", "added_joint", "chained", "moved_joint", "without_joints", "without_plate_tilt_and_bracket_rocking"]
+__all__ = ["SpecEdit", "added_joint", "added_resonator", "chained", "moved_joint", "without_joints", "without_plate_tilt_and_bracket_rocking"]
 
 SpecEdit = Callable[[mujoco.MjSpec], None]
 
@@ -60,6 +61,37 @@ def added_joint(body: str, name: str, axis: Sequence[float], pos: Sequence[float
         j.axis, j.pos = [float(v) for v in axis], [float(v) for v in pos]
         j.stiffness = [float(stiffness), 0.0, 0.0]
         j.damping = [float(damping), 0.0, 0.0]
+
+    return edit
+
+
+def added_resonator(parent: str, name: str, pos: Sequence[float], axis: Sequence[float], *, mass_kg: float,
+                    frequency_hz: float, damping_ratio: float) -> SpecEdit:
+    """An edit hanging a point mass on ``parent`` by a slide joint along ``axis`` at ``pos`` (the
+    parent's frame): a one-mode oscillator whose frequency with the parent held is
+    ``frequency_hz`` and whose damping ratio is ``damping_ratio``. What-if studies use it for a
+    mode the twin lacks, at the place it would act; the mass adds to the parent's side."""
+    if mass_kg <= 0 or frequency_hz <= 0 or damping_ratio < 0:
+        raise ValueError(f"resonator {name!r}: mass and frequency must be > 0 and the damping ratio >= 0, "
+                         f"got {mass_kg}, {frequency_hz}, {damping_ratio}")
+    omega = 2.0 * math.pi * frequency_hz
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        body = spec.body(parent)
+        if body is None:
+            raise ValueError(f"the spec has no body {parent!r} to hang resonator {name!r} on")
+        child = body.add_body()
+        child.name = name
+        child.pos = [float(v) for v in pos]
+        child.mass = float(mass_kg)
+        child.inertia = [1e-9, 1e-9, 1e-9]
+        child.explicitinertial = True
+        j = child.add_joint()
+        j.name = name
+        j.type = mujoco.mjtJoint.mjJNT_SLIDE
+        j.axis = [float(v) for v in axis]
+        j.stiffness = [mass_kg * omega**2, 0.0, 0.0]
+        j.damping = [2.0 * damping_ratio * mass_kg * omega, 0.0, 0.0]
 
     return edit
 

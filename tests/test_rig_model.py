@@ -453,3 +453,20 @@ def test_moved_joint_moves_the_axis_and_refuses_an_unknown_joint():
     assert m.jnt_pos[j] == pytest.approx([0.0, -0.165, 0.085])  # in the chassis frame
     with pytest.raises(ValueError, match="no joint 'bracket_roll'"):
         moved_joint("bracket_roll", (0, 0, 0))(spec)
+
+
+def test_added_resonator_has_its_frequency_and_damping_on_a_fixed_parent():
+    from rig.checks import linear_modes
+    from rig.variants import added_resonator
+
+    edit = added_resonator("road", "probe", (0, 0, 0.01), (0, 0, 1), mass_kg=0.005, frequency_hz=47.0, damping_ratio=0.02)
+    base = linear_modes(rig.build("bare", friction=False), 100.0)
+    modes = linear_modes(rig.build("bare", friction=False, spec_edit=edit), 100.0)
+    assert len(modes) == len(base) + 1
+    new = [m for m in modes if abs(m[0] - 47.0) < 1.0]
+    assert len(new) == 1 and new[0][0] == pytest.approx(47.0, rel=2e-3) and new[0][1] == pytest.approx(0.02, rel=0.02)
+    with pytest.raises(ValueError, match="mass and frequency"):
+        added_resonator("road", "probe", (0, 0, 0), (0, 0, 1), mass_kg=0.0, frequency_hz=47.0, damping_ratio=0.02)
+    with pytest.raises(ValueError, match="no body 'plate'"):
+        rig.build("bare", friction=False, spec_edit=added_resonator("plate", "probe", (0, 0, 0), (0, 0, 1), mass_kg=0.005,
+                                                                    frequency_hz=47.0, damping_ratio=0.02))
