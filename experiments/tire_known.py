@@ -30,7 +30,7 @@ import fbs
 import rig
 from fbs.peaks import find_peaks, highest_peak
 from rig.checks import HUB_INTERFACE
-from rig.assembly import matched_preload_n
+from rig.assembly import load_calibration, matched_preload_n
 from rig.linear import measured_hub_z as vertical
 from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
@@ -91,6 +91,22 @@ def study(f) -> dict:
     return res
 
 
+def soft_tire_with_stock_tread(f, suspension) -> dict:
+    """The vertical-only recoupling again, with the soft tire given the stock tire's tread
+    stiffness (fore-aft and lateral; its vertical foam unchanged), in the tire alone and in the
+    simulated car: what is left of the hub z interface's error when the two tires differ only
+    in what that interface sees."""
+    calib = load_calibration()
+    scale = calib["tire_stock"]["tread_x_stiffness_n_per_m"] / calib["tire_soft"]["tread_x_stiffness_n_per_m"]
+    T = vertical(rig.build("tire_only", tire="soft", preload_n=matched_preload_n("soft"), tread_scale=scale), f)
+    A = vertical(rig.build("assembled", excitation="wire", tire="soft", friction=False, tread_scale=scale), f)
+    sim, rec = peaks(f, zz(A)), peaks(f, zz(fbs.couple(suspension, T, interface=["hub:z"])))
+    offsets = matched_offsets_pct(rec, sim)
+    return {"tread_scale": scale, "simulated_peaks_hz": [round(p.frequency_hz, 2) for p in sim],
+            "recoupled_peaks_hz": [round(p.frequency_hz, 2) for p in rec],
+            "max_peak_offset_pct": max((abs(o) for *_, o in offsets), default=float("nan"))}
+
+
 def zz(frf):
     return frf.response("hub:z", "hub:z")
 
@@ -124,6 +140,7 @@ def main(argv=None) -> int:
         "top_peak_db_offset": t_rec.magnitude_db - t_sim.magnitude_db,
         "top_peak_simulated_hz": t_sim.frequency_hz,
         "top_peak_simulated_db": t_sim.magnitude_db,
+        "soft_tire_with_stock_tread": soft_tire_with_stock_tread(f, v["suspension"]),
     }
     groups = {}
     for case, frfs in res.items():
@@ -157,6 +174,9 @@ def main(argv=None) -> int:
          "not in the matched offsets above" if summary["unmatched_simulated_peaks_hz"] else ""),
         ("recoupled peaks with no simulated one within 15 %, hub z (Hz)", "none", summary["unmatched_recoupled_peaks_hz"] or "none",
          "spurious: not in the matched offsets above" if summary["unmatched_recoupled_peaks_hz"] else ""),
+        ("worst matched peak offset, hub z, soft tire given the stock tire's tread (%)", "",
+         round(summary["soft_tire_with_stock_tread"]["max_peak_offset_pct"], 3),
+         "what the hub z interface cannot see: the tires' fore-aft and lateral tread stiffness"),
         ("worst matched peak offset, full interface (%)", "", round(summary["max_peak_offset_pct_full_interface"], 4), ""),
         ("top peak offset (%)", -1.3, round(summary["top_peak_offset_pct"], 3), ""),
         ("top peak level offset (dB)", 0.0, round(summary["top_peak_db_offset"], 3), f"simulated {summary['top_peak_simulated_db']:.2f} dB"),
