@@ -24,7 +24,7 @@ import rig
 from calibrate import VERTICAL_KNOBS, Calibration
 from fbs.peaks import peak_frequencies
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import moved_joint
 from rig_validation import ARM_POINTS, phase_figure, phase_summary
@@ -92,11 +92,10 @@ def main(argv=None) -> int:
                      round(r["chassis_x_median_split_deg"], 1), f"{100 * r['chassis_x_share_out_of_phase']:.0f} % of lines beyond 135 deg"))
         rows.append((f"{name}: upper vs lower arm near the hub, x, 20-30 Hz, median split (deg)", "out of phase (Fig 92)",
                      round(r["hub_x_20_30_median_split_deg"], 1), f"{100 * r['hub_x_20_30_share_out_of_phase']:.0f} % of lines beyond 135 deg"))
-    write_report(args.out, "The bracket's rocking axis against the arm phase tests", rows,
-                 notes="Assembled car, short stinger, one bearing, linearised; zN = axis height (m), kS = the rocking's "
-                       "stiffness times S. Regenerate: `python experiments/bracket_axis.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "The bracket's rocking axis against the arm phase tests", rows,
+                        notes="Assembled car, short stinger, one bearing, linearised; zN = axis height (m), kS = the rocking's "
+                              "stiffness times S. Regenerate: `python experiments/bracket_axis.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

@@ -30,7 +30,7 @@ import rig
 from fbs.peaks import find_peaks
 from rig.excitation import SteppedSine
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.runner import stepped_sine
 from rig.store import StoredFRF, provenance, write_frfs
 
@@ -101,11 +101,10 @@ def main(argv=None) -> int:
         from rig.viewer import save_frfs
 
         save_frfs(args.rerun, frfs)
-    write_report(args.out, "Frictional car against the friction-free twin (time domain)", rows,
-                 notes="Shaker-driven stepped sine through the short stinger, hub z accelerance per load-cell force; "
-                       "peaks: `fbs.peaks.find_peaks`. Regenerate: `python experiments/friction_check.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "Frictional car against the friction-free twin (time domain)", rows,
+                        notes="Shaker-driven stepped sine through the short stinger, hub z accelerance per load-cell force; "
+                              "peaks: `fbs.peaks.find_peaks`. Regenerate: `python experiments/friction_check.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ import rig
 from fbs.peaks import find_peaks, highest_peak
 from rig.assembly import matched_preload_n
 from rig.linear import measured_hub_z
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import added_resonator
 
@@ -282,12 +282,11 @@ def main(argv=None) -> int:
                          f"scalar {mc['scalar'][key]:.2f}"))
         rows.append(("MuJoCo check, suspension alone peaks (Hz)", "45, 52, 57", _hz(mc["mujoco"]["suspension_alone_peaks_hz"]),
                      f"scalar {_hz(mc['scalar']['suspension_alone_peaks_hz'])}"))
-    write_report(args.out, "One added suspension mode at the hub against the seed's 45-60 Hz rows", rows,
-                 notes="Scalar hub z impedances of the linearised twin, peaks by `fbs.peaks.find_peaks` in 25-65 Hz, "
-                       "grid of resonator masses 1-100 g and hub-clamped frequencies 40-62 Hz. "
-                       "Regenerate: `python experiments/hub_resonator.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "One added suspension mode at the hub against the seed's 45-60 Hz rows", rows,
+                        notes="Scalar hub z impedances of the linearised twin, peaks by `fbs.peaks.find_peaks` in 25-65 Hz, "
+                              "grid of resonator masses 1-100 g and hub-clamped frequencies 40-62 Hz. "
+                              "Regenerate: `python experiments/hub_resonator.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

@@ -44,7 +44,7 @@ from calibrate import ARM_TARGETS_HZ, Calibration
 from fbs.peaks import find_peaks
 from rig.checks import first_vertical_mode, linear_modes
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import added_joint, chained, without_plate_tilt_and_bracket_rocking as pair_only
 
@@ -156,11 +156,10 @@ def main(argv=None) -> int:
     rows.append(("plate yaw, closest triplet of modes (Hz)", seed, ", ".join(map(str, best["modes_hz"])),
                  f"yaw {best['yaw_stiffness_n_m_per_rad']:.0f} N m/rad, tread {best['tread_x_stiffness_n_per_m']:.0f} N/m, "
                  f"tie rod {best['tierod_stiffness_n_per_m']:.0f} N/m"))
-    write_report(args.out, "Sprung-side freedoms against the seed's 10-20 Hz peaks", rows,
-                 notes="Peaks: `fbs.peaks.find_peaks`, 0.5 dB prominence, on the linearised twin with the extra joint. "
-                       "Regenerate: `python experiments/plate_dofs.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "Sprung-side freedoms against the seed's 10-20 Hz peaks", rows,
+                        notes="Peaks: `fbs.peaks.find_peaks`, 0.5 dB prominence, on the linearised twin with the extra joint. "
+                              "Regenerate: `python experiments/plate_dofs.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

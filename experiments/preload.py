@@ -13,7 +13,6 @@ z accelerance over 5-60 Hz, in percent.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 
@@ -22,7 +21,7 @@ import numpy as np
 import fbs
 import rig
 from rig.assembly import matched_preload_n
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.linear import measured_hub_z as vertical
 from tire_known import accelerance, zz
@@ -65,13 +64,11 @@ def main(argv=None) -> int:
         from rig.viewer import save_frfs
 
         save_frfs(args.rerun, frfs)
-    write_report(args.out, "Preload: decoupling with a tire tested at the wrong load (seed §5.2)", [
-        ("max error, tire at matched preload (%)", "exact in the linear model", round(summary["error_matched_pct"], 4), ""),
-        (f"max error, tire at {args.mismatch:g} x preload (%)", "decoupling fails (6.2 % stiffness shift)", round(summary["error_mismatched_pct"], 2), ""),
-    ], notes="Linearised FRFs. Regenerate: `python experiments/preload.py`.")
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
-    print(json.dumps(summary, indent=2))
-    return 0
+    return finish_study(args.out, "Preload: decoupling with a tire tested at the wrong load (seed §5.2)", [
+               ("max error, tire at matched preload (%)", "exact in the linear model", round(summary["error_matched_pct"], 4), ""),
+               (f"max error, tire at {args.mismatch:g} x preload (%)", "decoupling fails (6.2 % stiffness shift)", round(summary["error_mismatched_pct"], 2), ""),
+           ], notes="Linearised FRFs. Regenerate: `python experiments/preload.py`.",
+                        wall_s=time.perf_counter() - t0, echo=summary)
 
 
 if __name__ == "__main__":

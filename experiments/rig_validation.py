@@ -15,7 +15,6 @@ results/rig_validation/).
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -27,7 +26,7 @@ from fbs.peaks import peak_frequencies
 from rig.checks import first_vertical_mode as first_vertical
 from rig.checks import linear_modes
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 ARM_POINTS = ("lca_chassis_front", "lca_chassis_back", "lca_hub_front", "lca_hub_back", "uca_chassis", "uca_hub")
@@ -221,11 +220,9 @@ def main(argv=None) -> int:
         rows.append((f"arm phase: {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)", seed, round(q["median_deg"], 1),
                      f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on {100 * q['share_out_of_phase']:.0f} %; "
                      f"largest {q['largest_deg']:.1f}"))
-    write_report(args.out, "Rig validation (seed §5.3.1) on the virtual rig", rows,
-                 notes="Linearised measured FRFs of the friction-free twin. Regenerate: `python experiments/rig_validation.py`.")
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
-    print(json.dumps(summary, indent=2, default=float))
-    return 0
+    return finish_study(args.out, "Rig validation (seed §5.3.1) on the virtual rig", rows,
+                        notes="Linearised measured FRFs of the friction-free twin. Regenerate: `python experiments/rig_validation.py`.",
+                        wall_s=time.perf_counter() - t0, echo=summary)
 
 
 if __name__ == "__main__":

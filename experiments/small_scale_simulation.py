@@ -19,7 +19,6 @@ compression-only piecewise-linear deadband tendons fitted to Eq 141 (as the rig'
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -34,7 +33,7 @@ from fbs.peaks import highest_peak, peak_frequencies
 from rig.assembly import fit_ramps
 from rig.excitation import Multisine
 from rig.frf import coherence, h1, periodic_spectra
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 EQ141_N_MM = (-0.0697, 1.2336, 3.7936, 0.0)
@@ -224,11 +223,9 @@ def main(argv=None) -> int:
          f"linear tire {summary['linear_tire_peak_hz']:.2f} Hz"),
         ("recoupled stiff spring vs simulated, max rel. error", "good match (Fig 72)", f"{summary['recoupled_stiff_spring_max_rel_error']:.2e}", ""),
     ]
-    write_report(args.out, "Small-scale simulation (seed §5.2.2) as a MuJoCo model", rows,
-                 notes="Regenerate: `python experiments/small_scale_simulation.py`.")
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
-    print(json.dumps(summary, indent=2, default=float))
-    return 0
+    return finish_study(args.out, "Small-scale simulation (seed §5.2.2) as a MuJoCo model", rows,
+                        notes="Regenerate: `python experiments/small_scale_simulation.py`.",
+                        wall_s=time.perf_counter() - t0, echo=summary)
 
 
 if __name__ == "__main__":

@@ -34,11 +34,9 @@ import rig
 from calibrate import VERTICAL_KNOBS, Calibration
 from rig.checks import first_vertical_mode, linear_modes
 from rig.report import default_out_dir, write_report, write_summary
-from rig.variants import without_plate_tilt_and_bracket_rocking
-
-#: The twin without the single bearing's tilt and the bracket's rocking (the other two 10-20 Hz
-#: freedoms), so that the pair is studied alone.
-pair_only = without_plate_tilt_and_bracket_rocking
+# The twin without the single bearing's tilt and the bracket's rocking (the other two 10-20 Hz
+# freedoms), so that the pair is studied alone.
+from rig.variants import without_plate_tilt_and_bracket_rocking as pair_only
 
 
 #: (tread fore-aft stiffness N/m, tie rod stiffness N/m) of the scan.

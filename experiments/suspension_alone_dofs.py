@@ -38,7 +38,7 @@ import rig
 from fbs.peaks import find_peaks
 from rig.checks import force_driven_modes
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 from rig.variants import added_joint, chained
 
@@ -178,12 +178,11 @@ def main(argv=None) -> int:
         rows.append((f"{name}: assembled top peak; next largest in 20-60 Hz (Hz, dB)", "one dominant peak near 45 Hz",
                      f"{r['assembled_top']}; {r['assembled_runner_up_20_60']}",
                      "" if r["runner_up_below_top_db"] is None else f"{r['runner_up_below_top_db']} dB below the top"))
-    write_report(args.out, "Freedoms for the suspension alone's 52 and 57 Hz peaks", rows,
-                 notes="Peaks: `fbs.peaks.find_peaks` (1 dB prominence) on the linearised twin with the added joint(s); "
-                       "stiffnesses solved for force-driven modes of the suspension alone at 52 (and 57) Hz. "
-                       "Regenerate: `python experiments/suspension_alone_dofs.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "Freedoms for the suspension alone's 52 and 57 Hz peaks", rows,
+                        notes="Peaks: `fbs.peaks.find_peaks` (1 dB prominence) on the linearised twin with the added joint(s); "
+                              "stiffnesses solved for force-driven modes of the suspension alone at 52 (and 57) Hz. "
+                              "Regenerate: `python experiments/suspension_alone_dofs.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

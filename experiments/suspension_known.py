@@ -27,7 +27,6 @@ tire in 10-20 Hz that the tire alone does not have (within 3 %).
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -43,7 +42,7 @@ from fbs.peaks import peak_frequencies
 from rig.checks import HUB_INTERFACE, first_vertical_mode, linear_modes
 from rig.fixtures import TRANSLATION_DOFS, overhead_wire_frf
 from rig.linear import measured_hub_z as vertical
-from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 STIFF_SPRING_N_PER_M = 1538.0
@@ -238,17 +237,15 @@ def main(argv=None) -> int:
          f"error {summary['full_interface_wire_only_max_rel_error']:.2e} at {summary['full_interface_wire_only_worst_hz']:.2f} Hz "
          "(the corner off the car's pose by the missing static moment)"),
     ]
-    write_report(args.out, "Suspension known: decoupling the tire (seed §5.3.2.1)", rows,
-                 notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.\n\n"
-                        "The residue, from the model: it stays when the stinger restrains nothing laterally "
-                        f"({summary['residual_peaks_10_20_hz_stinger_axial_only']} Hz), so it is not mainly the stinger's "
-                        "stiffening. It is what the vertical-only interface ignores: the car's own steer and spin modes "
-                        f"({summary['assembled_modes_10_30_hz']} Hz), restrained by the tire's tread through the hub's fore-aft "
-                        "motion and rotations, show in the car's hub z FRF, and a z-only decoupling hands them to the tire. "
-                        "On the full hub interface the residue is gone."))
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
-    print(json.dumps(summary, indent=2, default=float))
-    return 0
+    return finish_study(args.out, "Suspension known: decoupling the tire (seed §5.3.2.1)", rows,
+                        notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/suspension_known.py`.\n\n"
+                               "The residue, from the model: it stays when the stinger restrains nothing laterally "
+                               f"({summary['residual_peaks_10_20_hz_stinger_axial_only']} Hz), so it is not mainly the stinger's "
+                               "stiffening. It is what the vertical-only interface ignores: the car's own steer and spin modes "
+                               f"({summary['assembled_modes_10_30_hz']} Hz), restrained by the tire's tread through the hub's fore-aft "
+                               "motion and rotations, show in the car's hub z FRF, and a z-only decoupling hands them to the tire. "
+                               "On the full hub interface the residue is gone."),
+                        wall_s=time.perf_counter() - t0, echo=summary)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ import numpy as np
 
 from fbs.peaks import highest_peak
 from tire_known import accelerance, top_peak
-from rig.report import default_out_dir, write_report, write_summary
+from rig.report import default_out_dir, finish_study, write_summary
 from rig.sweep import INTERFACES, SweepSpec, read_job, run_sweep
 
 PARAMETERS = {"tire_static_scale": [0.8, 1.25], "tire_dynamic_scale": [0.7, 1.4], "tire_damping_scale": [0.5, 2.0],
@@ -149,12 +149,10 @@ def main(argv=None) -> int:
             (f"speed-up, tire test + recoupling vs full simulation, {label}", "",
              round(summary[f"tire_test_and_recouple_vs_simulate_speedup{suffix}"], 2), ""),
         ]
-    write_report(args.out, "Tire design study: recoupling against full simulation", table,
-                 notes="Headline keys: the full hub interface; `*_hub_z`: the seed's vertical-only interface. "
-                       "Regenerate: `python experiments/tire_design_study.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    print(json.dumps({k: v for k, v in summary.items() if not k.startswith("error_vs_distance")}, indent=2))
-    return 0
+    return finish_study(args.out, "Tire design study: recoupling against full simulation", table,
+                        notes="Headline keys: the full hub interface; `*_hub_z`: the seed's vertical-only interface. "
+                              "Regenerate: `python experiments/tire_design_study.py`.",
+                        wall_s=summary['wall_s'], echo={k: v for k, v in summary.items() if not k.startswith("error_vs_distance")})
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ accelerance; a recoupled peak is matched to the nearest simulated one within 15 
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -32,7 +31,7 @@ from fbs.peaks import find_peaks, highest_peak
 from rig.checks import HUB_INTERFACE
 from rig.assembly import load_calibration, matched_preload_n
 from rig.linear import measured_hub_z as vertical
-from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, rel_dev, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 #: Seed Figs 111-114: recoupled vs measured assembled car on the soft tire.
@@ -181,14 +180,12 @@ def main(argv=None) -> int:
         ("top peak offset (%)", -1.3, round(summary["top_peak_offset_pct"], 3), ""),
         ("top peak level offset (dB)", 0.0, round(summary["top_peak_db_offset"], 3), f"simulated {summary['top_peak_simulated_db']:.2f} dB"),
     ]
-    write_report(args.out, "Tire known: decouple the stock tire, recouple the soft one (seed §5.3.2.2)", rows,
-                 notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/tire_known.py` (or `make run`).\n\n"
-                        f"The tires alone are wire-preloaded to the tire load of the wire-driven car ({matched_preload_n('stock'):.2f} N "
-                        f"stock, {matched_preload_n('soft'):.2f} N soft, less the wheel's weight), which includes the wire's pretension: "
-                        "a tire tested at another preload decouples wrongly (preload.py)."))
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {args.out}")
-    print(json.dumps(summary, indent=2, default=float))
-    return 0
+    return finish_study(args.out, "Tire known: decouple the stock tire, recouple the soft one (seed §5.3.2.2)", rows,
+                        notes=("Linearised FRFs of the friction-free twin. Regenerate: `python experiments/tire_known.py` (or `make run`).\n\n"
+                               f"The tires alone are wire-preloaded to the tire load of the wire-driven car ({matched_preload_n('stock'):.2f} N "
+                               f"stock, {matched_preload_n('soft'):.2f} N soft, less the wheel's weight), which includes the wire's pretension: "
+                               "a tire tested at another preload decouples wrongly (preload.py)."),
+                        wall_s=time.perf_counter() - t0, echo=summary)
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from calibrate import Calibration
 from fbs.peaks import find_peaks
 from rig.checks import first_vertical_mode, linear_modes, mode_visibility
 from rig.linear import measured_frf
-from rig.report import Curve, bode_figure, parse_study, study_parser, write_report, write_summary
+from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
 SEED_PEAKS_10_20_HZ = (13.5, 14.7, 16.5)
@@ -118,11 +118,10 @@ def main(argv=None) -> int:
         rows.append((f"{name}: dominant peak 25-60 Hz (Hz)", "near 45", r["dominant_peak_hz"], ""))
         rows.append((f"{name}: first vertical mode (Hz, damping ratio)", "~9, heavily damped",
                      f"{r['first_vertical'][0]}, {r['first_vertical'][1]}", ""))
-    write_report(args.out, "Visibility of the 10-20 Hz modes against the shock seal", rows,
-                 notes="Peaks: `fbs.peaks.find_peaks`, 0.5 dB prominence, on the linearised twin. "
-                       "Regenerate: `python experiments/visibility.py`.")
-    print(f"done in {summary['wall_s']:.0f} s; wrote {args.out}")
-    return 0
+    return finish_study(args.out, "Visibility of the 10-20 Hz modes against the shock seal", rows,
+                        notes="Peaks: `fbs.peaks.find_peaks`, 0.5 dB prominence, on the linearised twin. "
+                              "Regenerate: `python experiments/visibility.py`.",
+                        wall_s=summary['wall_s'])
 
 
 if __name__ == "__main__":

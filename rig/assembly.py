@@ -595,13 +595,21 @@ def _set_or_remove_joint(spec: mujoco.MjSpec, name: str, stiffness: float, dampi
     joint.damping = [float(damping), 0.0, 0.0]
 
 
-def _set_plate_tilt(spec: mujoco.MjSpec, config: str, options: dict, calib: dict) -> None:
+def _set_plate_tilt(spec: mujoco.MjSpec, options: dict, calib: dict) -> None:
     """The single bearing's fore-aft tilt (calibrated stiffness and damping); locked, i.e. the
-    joint removed, with two bearings (the second block sits on the other rail), in the
-    reduced twins (no bearing terms) and for the tire alone (the plate carries nothing)."""
+    joint removed, with two bearings (the second block sits on the other rail) and in the
+    reduced twins (no bearing terms)."""
     b = calib["bearing"]
-    locked = options.get("bearings", 1) == 2 or options.get("reduction", "none") != "none" or config == "tire_only"
+    locked = options.get("bearings", 1) == 2 or options.get("reduction", "none") != "none"
     _set_or_remove_joint(spec, "plate_pitch", b["tilt_stiffness_n_m_per_rad"], b["tilt_damping_n_m_s_per_rad"], remove=locked)
+
+
+def _fix_plate(spec: mujoco.MjSpec) -> None:
+    """The plate held still, for the tire alone (no corner: the plate carries nothing): its
+    slide on the bearing, that slide's sensor and its tilt removed."""
+    spec.delete(spec.sensor("q:bearing"))
+    spec.delete(spec.joint("bearing"))
+    spec.delete(spec.joint("plate_pitch"))
 
 
 def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
@@ -609,7 +617,10 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
     options = resolve_options(config, overrides)
     calib = load_calibration()
     spec = _spec("rig.xml")
-    _set_plate_tilt(spec, config, options, calib)
+    if config == "tire_only":
+        _fix_plate(spec)
+    else:
+        _set_plate_tilt(spec, options, calib)
     if config in ("assembled", "suspension_only"):
         _add_corner(spec, options, calib)
     if config == "assembled":
@@ -620,8 +631,6 @@ def build_spec(config: str, **overrides) -> tuple[mujoco.MjSpec, dict]:
         elif options["excitation"] == "wire":
             _add_wire(spec, "tire/centre", from_above=False)
     elif config == "tire_only":
-        spec.delete(spec.sensor("q:bearing"))
-        spec.delete(spec.joint("bearing"))  # no corner: the plate stays put
         _add_tire(spec, options["tire"], free=True, calib=calib, scales=options)
         _add_hub_actuators(spec, "tire/centre")
         if options["excitation"] == "wire":

@@ -110,6 +110,17 @@ def write_report(out_dir: Path, title: str, rows: Iterable[Sequence], notes: str
     return path
 
 
+def finish_study(out_dir: Path, title: str, rows: Iterable[Sequence], *, notes: str = "", wall_s: float,
+                 echo: dict | None = None) -> int:
+    """A study's last step: write its ``report.md`` (`write_report`), say how long it took and
+    where it wrote, print ``echo`` (say, its summary) as JSON, and return the exit status 0."""
+    write_report(out_dir, title, rows, notes)
+    print(f"done in {wall_s:.0f} s; wrote {out_dir}")
+    if echo is not None:
+        print(json.dumps(echo, indent=2, default=float))
+    return 0
+
+
 def bode_figure(path: Path, curves: Sequence[Curve], *, title: str, ylabel: str) -> Path:
     """Magnitude (dB) and phase (deg) against log frequency, saved as PNG."""
     import matplotlib

@@ -7,6 +7,7 @@ the same settling, preloads and linearisation as every configuration.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Callable, Sequence
 
@@ -20,7 +21,7 @@ SpecEdit = Callable[[mujoco.MjSpec], None]
 def without_joints(*names: str) -> SpecEdit:
     """An edit removing the named joints (the freedoms locked). A joint the configuration has
     already dropped (two bearings lock the plate's tilt; the reduced twins have rigid arms and
-    bracket) is skipped; a name that is neither there nor one of those is refused when the edit
+    bracket) is skipped; a name the full twin does not have either is refused when the edit
     runs."""
 
     def edit(spec: mujoco.MjSpec) -> None:
@@ -28,13 +29,20 @@ def without_joints(*names: str) -> SpecEdit:
             joint = spec.joint(name)
             if joint is not None:
                 spec.delete(joint)
-            elif name not in _DROPPED_BY_SOME_CONFIGURATIONS:
+            elif name not in _full_twin_joints():
                 raise ValueError(f"the spec has no joint {name!r} to remove")
 
     return edit
 
 
-_DROPPED_BY_SOME_CONFIGURATIONS = ("plate_pitch", "corner/bracket_pitch")
+@functools.cache
+def _full_twin_joints() -> frozenset[str]:
+    """The joints of the assembled twin with every freedom in (one bearing, no reduction)."""
+    from rig.assembly import build_spec
+
+    spec, _ = build_spec("assembled")
+    return frozenset(j.name for j in spec.joints)
+
 
 #: The twin without the single bearing's fore-aft tilt (rig.xml ``plate_pitch``) and the
 #: bracket's fore-aft rocking (corner.xml ``bracket_pitch``): the twin as it was before those two

@@ -470,3 +470,13 @@ def test_added_resonator_has_its_frequency_and_damping_on_a_fixed_parent():
     with pytest.raises(ValueError, match="no body 'plate'"):
         rig.build("bare", friction=False, spec_edit=added_resonator("plate", "probe", (0, 0, 0), (0, 0, 1), mass_kg=0.005,
                                                                     frequency_hz=47.0, damping_ratio=0.02))
+
+
+def test_without_joints_skips_a_joint_the_configuration_dropped_and_refuses_an_unknown_one():
+    from rig.variants import without_joints
+
+    two = rig.build("assembled", bearings=2, friction=False)
+    edited = rig.build("assembled", bearings=2, friction=False, spec_edit=without_joints("plate_pitch", "corner/bracket_pitch"))
+    assert edited.nv == two.nv - 1  # the plate's tilt was gone already; the bracket's rocking goes
+    with pytest.raises(ValueError, match="no joint 'plate_yaw'"):
+        rig.build("assembled", friction=False, spec_edit=without_joints("plate_yaw"))
