@@ -21,10 +21,15 @@ bearing unless said otherwise. Stages:
    bearing share below 25 Hz) at 9 Hz, showing as a hump of the FRF (a peak of 1 dB prominence
    in 7-11 Hz; Figs 76-78). During the search the foam is refitted with the closed-form
    single-mass tire (fast); stage 1 then refits it exactly and the report uses that.
+2b. **Arm legs**: Nelder-Mead (log stiffness) over the bending stiffness of the lower and
+   the upper arm's legs (their first bending mode, lumped, models/mjcf/corner.xml), so that the
+   suspension alone on the stinger peaks at 45, 52 and 57 Hz (Fig 98): the hub z peaks in
+   25-65 Hz, each target its own peak. Stage 2 fitted the rest before the legs were in the
+   twin; it keeps its values.
 3. **Report** both eigenvalues and FRF peaks next to the seed.
 
     python experiments/calibrate.py [--out DIR] [--dry-run] [--report-only] [--max-evaluations N]
-                                    [--start-from DIR/vertical_fit_best.json]
+                                    [--start-from DIR/vertical_fit_best.json] [--tires-only | --arm-legs-only]
 
 Stage 2 writes its best point so far to DIR/vertical_fit_best.json at every improvement; after
 an interrupt, ``--start-from`` that file picks up from there.
@@ -281,6 +286,34 @@ def fit_vertical(cal: Calibration, max_evaluations: int, best_file: Path | None 
     return {n: float(v) for n, v in zip(names, np.exp(best["z"]))} | {"cost": best["cost"]}
 
 
+# ----------------------------------------------------------------------------- stage 2b: arm legs
+ARM_LEG_KNOBS = {"lca_leg": ("arm_joints", "lca_leg_bend", "stiffness_n_m_per_rad"),
+                 "uca_leg": ("arm_joints", "uca_leg_bend", "stiffness_n_m_per_rad")}
+SUSPENSION_BAND_HZ = (25.0, 65.0)
+
+
+def suspension_alone_peaks(cal: Calibration) -> list[tuple[float, float]]:
+    """(Hz, dB) peaks of the suspension alone on the short stinger, hub z per load-cell force."""
+    _, S = hub_response(cal, "suspension_only", support="stinger", stinger="short")
+    return [(p.frequency_hz, p.magnitude_db) for p in find_peaks(FIT_AXIS_HZ, S)]
+
+
+def fit_arm_legs(cal: Calibration, max_evaluations: int = 60) -> dict:
+    """Stage 2b: the legs' bending stiffnesses for the suspension alone's 45, 52 and 57 Hz."""
+    names = list(ARM_LEG_KNOBS)
+
+    def cost(z):
+        for name, v in zip(names, np.exp(z)):
+            cal.set(ARM_LEG_KNOBS[name], v)
+        return _match(suspension_alone_peaks(cal), SUSPENSION_PEAKS_HZ, *SUSPENSION_BAND_HZ)
+
+    z0 = np.log([cal.get(ARM_LEG_KNOBS[n]) for n in names])
+    r = minimize(cost, z0, method="Nelder-Mead", options=dict(maxfev=max_evaluations, xatol=1e-3, fatol=1e-7))
+    best = r.x if r.fun <= cost(z0) else z0
+    cost(best)
+    return {n: float(v) for n, v in zip(names, np.exp(best))} | {"cost": float(min(r.fun, cost(best)))}
+
+
 # ----------------------------------------------------------------------------- report
 def peaks_report(cal: Calibration, out: Path) -> dict:
     f = FIT_AXIS_HZ
@@ -309,6 +342,7 @@ def main(argv=None) -> int:
     parser.add_argument("--report-only", action="store_true", help="fit nothing: report the current calibration")
     parser.add_argument("--max-evaluations", type=int, default=250, help="stage 2 budget (about 3 s each)")
     parser.add_argument("--tires-only", action="store_true", help="refit stage 1 (the tires) only, keeping stage 2's values")
+    parser.add_argument("--arm-legs-only", action="store_true", help="refit stage 2b (the arms' legs) only, keeping the rest")
     parser.add_argument("--start-from", type=Path, help="start stage 2 from a vertical_fit_best.json of an earlier (interrupted) run")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -317,7 +351,7 @@ def main(argv=None) -> int:
     with Calibration() as cal:
         if not args.report_only:
             cal.data["bearing"]["reference_friction_n"] = reference_friction(cal)
-        if not (args.report_only or args.tires_only):
+        if not (args.report_only or args.tires_only or args.arm_legs_only):
             print("stage 2: corner, vertical targets ...", flush=True)
             start = json.loads(args.start_from.read_text()) if args.start_from else None
             summary["vertical_fit"] = fit_vertical(cal, args.max_evaluations, args.out / "vertical_fit_best.json", start)
@@ -335,7 +369,13 @@ def main(argv=None) -> int:
                 "lca_bend, lca_bend_inplane, uca_bend_inplane and lca_twist stiffness: experiments/calibrate.py stage 2; damping chosen")
             cal.data["provenance"]["bracket_mount"] = (
                 "pitch stiffness: experiments/calibrate.py stage 2, its damping from a hand search of the 10-20 Hz peaks")
-        if not args.report_only:
+        if not (args.report_only or args.tires_only):
+            print("stage 2b: the arms' legs ...", flush=True)
+            summary["arm_legs_fit"] = fit_arm_legs(cal)
+            cal.data["provenance"]["arm_legs"] = (
+                "lca_leg_bend and uca_leg_bend stiffness: experiments/calibrate.py stage 2b, Nelder-Mead on the suspension "
+                f"alone's hub z peaks against {SUSPENSION_PEAKS_HZ} Hz (Fig 98); their damping chosen (0.001 N m s/rad)")
+        if not (args.report_only or args.arm_legs_only):
             # The soft foam's tread is the stock's scaled like its static curve (tire_soft.xml).
             cal.data["tire_soft"]["tread_x_stiffness_n_per_m"] = SOFT_TIRE_FACTOR * cal.data["tire_stock"]["tread_x_stiffness_n_per_m"]
             omega_tau = cal.data["tire_stock"]["omega_tau_at_peak"]

@@ -9,7 +9,8 @@ Three REFERENCE §4 rows pull the twin's suspension in different directions near
   46.5 Hz, `experiments/calibrate.py`);
 * the suspension alone on the stinger peaks at 45, 52 and 57 Hz (Fig 98).
 
-The calibrated twin meets the second and the first of the third only. For the car's top peak to
+The calibrated twin meets the second and the third (with the arms' legs, models/README.md), not
+the first. For the car's top peak to
 stay near 48 Hz when the tire softens, the suspension must add a mode of its own there, and the
 only place it can act on the vertical-only interface is the hub. This study adds the most general
 such mode, a mass on a spring-damper hung at the hub (a hub-clamped frequency f, a modal mass m,
@@ -218,8 +219,10 @@ def main(argv=None) -> int:
                                          (min(p["suspension_alone_peaks_hz"], default=float("nan")) for p in points if p["B"]),
                                          default=None),
                                      "all_three": [p for p in points if p["A"] and p["B"] and p["D"]]}
-    # Check the scalar prediction on MuJoCo: the lightest point at 2 % damping holding A and B.
-    ab = [p for p in maps[DAMPING_RATIOS[0]] if p["A"] and p["B"]]
+    # Check the scalar prediction on MuJoCo: the lightest point at 2 % damping holding A and B,
+    # or else holding B (the row the resonator is for).
+    points = maps[DAMPING_RATIOS[0]]
+    ab = [p for p in points if p["A"] and p["B"]] or [p for p in points if p["B"]]
     check = min(ab, key=lambda p: (p["mass_kg"], abs(p["soft_car_top_hz"] / SOFT_CAR_TOP_HZ - 1))) if ab else None
     measured = None
     if check is not None:

@@ -136,8 +136,11 @@ def visible(f_mode: float, zeta: float, peaks) -> bool:
 def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "rig_validation"), argv)
     t0 = time.perf_counter()
-    f = np.arange(0.5, 60.0 + 1e-9, args.df)
-    print(f"rig validation: {len(RUNS)} linearised runs, 0.5-60 Hz, df {args.df} Hz", flush=True)
+    # Measured to 70 Hz, reported over the seed's 0.5-60 Hz: a peak near the seed's upper edge
+    # (the car's dominant peak above its arm-bending ripple, the suspension alone's 57 Hz) needs
+    # its valley beyond the edge to count as a peak (fbs.peaks: prominence on the whole axis).
+    f = np.arange(0.5, 70.0 + 1e-9, args.df)
+    print(f"rig validation: {len(RUNS)} linearised runs, 0.5-70 Hz, df {args.df} Hz", flush=True)
     frfs = run_all(f)
 
     def acc(name, out="hub:z"):
@@ -163,7 +166,7 @@ def main(argv=None) -> int:
         "arm_peaks_wire_hz": in_band(peak_frequencies(f, acc("assembled_wire")), 10, 20),
         "arm_peaks_long_stinger_hz": in_band(peak_frequencies(f, acc("assembled_long_stinger")), 10, 20),
         "arm_peaks_plastic_stinger_hz": in_band(peak_frequencies(f, acc("assembled_plastic_stinger")), 10, 20),
-        "assembled_peaks_hz": [round(p, 2) for p in short_peaks],
+        "assembled_peaks_hz": [round(p, 2) for p in in_band(short_peaks, 0.5, 60)],
         "tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_stock")), 20, 60),
         "soft_tire_alone_peak_hz": in_band(peak_frequencies(f, acc("tire_alone_soft")), 20, 60),
         "suspension_alone_peaks_hz": in_band(peak_frequencies(f, acc("suspension_alone")), 20, 60),
@@ -171,7 +174,7 @@ def main(argv=None) -> int:
         "suspension_alone_antiresonances_10_20_hz": in_band(peak_frequencies(f, 1.0 / acc("suspension_alone")), 10, 20),
         "stiff_spring_max_db_change": {
             band: float(np.max(np.abs(20 * np.log10(np.abs(acc("assembled_stiff_spring")[sel] / acc("assembled_short_stinger")[sel])))))
-            for band, sel in (("5_10_hz", (f >= 5) & (f < 10)), ("10_20_hz", (f >= 10) & (f <= 20)), ("20_60_hz", f > 20))
+            for band, sel in (("5_10_hz", (f >= 5) & (f < 10)), ("10_20_hz", (f >= 10) & (f <= 20)), ("20_60_hz", (f > 20) & (f <= 60)))
         },
         "arm_phase": phase_summary(short, f),
     }

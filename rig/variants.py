@@ -92,6 +92,7 @@ def added_resonator(parent: str, name: str, pos: Sequence[float], axis: Sequence
         child.name = name
         child.pos = [float(v) for v in pos]
         child.mass = float(mass_kg)
+        child.ipos = [0.0, 0.0, 0.0]  # the mass at the body's origin (unset, the compiler would place it elsewhere)
         child.inertia = [1e-9, 1e-9, 1e-9]
         child.explicitinertial = True
         j = child.add_joint()

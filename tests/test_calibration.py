@@ -1,9 +1,7 @@
 """The calibrated twin holds the seed's measured peaks it was fitted to (issue 3, seed §5.3.1).
 
 Each assertion is one of issue 3's targets with its tolerance, on the linearised friction-free
-twin with the short stinger and one bearing (as experiments/calibrate.py fits them). The target the
-calibration does not reach (the suspension alone's 52 and 57 Hz) is not asserted; the closing
-note and experiments/calibrate.py's report list it.
+twin with the short stinger and one bearing (as experiments/calibrate.py fits them).
 """
 
 import sys
@@ -94,7 +92,9 @@ def test_the_wire_merges_the_upper_two_10_20_hz_peaks(car):
     assert any(ARM_TARGETS_HZ[1] * 0.95 <= p <= ARM_TARGETS_HZ[2] * 1.05 for p in wire), wire
 
 
-def test_suspension_alone_has_the_arm_mode_near_45_hz():
+def test_suspension_alone_peaks_at_45_52_and_57_hz_each_within_5_percent():
     _, S = hub_z("suspension_only", support="stinger", stinger="short")
-    band = [p for p in peak_frequencies(F, S) if 30.0 <= p <= 60.0]
-    assert any(abs(p / 45.0 - 1) <= 0.05 for p in band), band
+    band = [p for p in peak_frequencies(F, S) if 25.0 <= p <= 65.0]
+    assert len(band) == 3, band  # Fig 98: three peaks, the lower arm flexing and its legs bending
+    for p, target in zip(band, (45.0, 52.0, 57.0)):
+        assert abs(p / target - 1) <= 0.05, band

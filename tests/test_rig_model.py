@@ -247,8 +247,8 @@ def test_measured_frf_through_the_wire_is_the_structures_own():
 def test_the_stuck_shock_seal_carries_no_static_load_and_makes_the_arm_mode():
     """The emptied shock's dry seal is stuck at the settled length (no static force, so the
     design pose is unchanged), and it is what brings the suspension alone's arm peak down into
-    the seed's 45-57 Hz band (Fig 98): with the oil-filled damper, whose seal slides, the arm
-    mode sits near 60 Hz or above."""
+    the seed's 45-57 Hz band (Fig 98): with the oil-filled damper, whose seal slides, the
+    suspension alone has no peak below 57 Hz."""
     from rig.linear import measured_frf
 
     m = model("suspension_only", (("stinger", "short"),), friction=False)
@@ -264,8 +264,8 @@ def test_the_stuck_shock_seal_carries_no_static_load_and_makes_the_arm_mode():
         mm = model("suspension_only", (("stinger", "short"), ("damper", damper)), friction=False)
         peaks[damper] = [p for p in peak_frequencies(f, measured_frf(mm, outputs=["hub:z"], frequency_hz=f).response("hub:z", "loadcell"))
                          if 30.0 <= p <= 60.0]
-    assert len(peaks["emptied"]) >= 1 and all(40.0 <= p <= 55.0 for p in peaks["emptied"])
-    assert all(p > 57.0 for p in peaks["normal"])
+    assert peaks["emptied"] and 40.0 <= peaks["emptied"][0] <= 47.0, peaks  # the lower arm flexing, near 45 Hz
+    assert not [p for p in peaks["normal"] if p <= 57.0], peaks
     assert mujoco.mj_name2id(mm, mujoco.mjtObj.mjOBJ_JOINT, "corner/seal_node") == -1
 
 

@@ -52,11 +52,21 @@
            the arm's axis: its off-centre load twists the arm (§5.3.1). -->
       <body name="lca_inner">
         <joint name="lca_pivot" class="pivot" pos="0.032 -0.150 0.052" axis="0.9781 0 0.2079"/>
-        <inertial pos="0.002 -0.108 0.050" mass="0.060" diaginertia="6.0e-5 2.5e-5 8.0e-5"/>
+        <!-- 0.060 kg in all: 0.040 here and the legs' bending mass (below). -->
+        <inertial pos="0.002 -0.108 0.050" mass="0.040" diaginertia="4.0e-5 1.7e-5 5.3e-5"/>
         <geom class="arm" fromto="0.032 -0.150 0.052 0.004 -0.066 0.055"/>
         <geom class="arm" fromto="-0.032 -0.150 0.046 0.004 -0.066 0.055"/>
         <site name="acc_lca_chassis_front" pos="0.026 -0.132 0.053"/>
         <site name="acc_lca_chassis_back" pos="-0.024 -0.132 0.048"/>
+        <!-- The legs' first bending mode, lumped: their mid-span mass (a third of the inner
+             segment's) on a rotational spring about the pivot line, relative to the arm's rigid
+             motion. With the lower arm's flexing about the shock mount (the shock seal bounce)
+             it gives the suspension alone its 45, 52 and 57 Hz peaks (Fig 98), and the car the
+             arm bending the seed saw at 55-60 Hz (§5.3.2.2); stiffness: experiments/calibrate.py. -->
+        <body name="lca_leg">
+          <joint name="lca_leg_bend" class="arm" pos="0.0 -0.150 0.045" axis="0.9781 0 0.2079"/>
+          <inertial pos="0.0 -0.108 0.050" mass="0.020" diaginertia="1e-7 1e-7 1e-7"/>
+        </body>
         <body name="lca_outer">
           <joint name="lca_bend" class="arm" pos="0.004 -0.066 0.055" axis="0.9781 0 0.2079"/>
           <joint name="lca_bend_inplane" class="arm" pos="0.004 -0.066 0.055" axis="0 0 1"/>
@@ -104,12 +114,17 @@
       <body name="uca">
         <joint name="uca_pivot" class="pivot" pos="0.026 -0.128 0.121" axis="0.9781 0 0.2079"/>
         <joint name="uca_bend_inplane" class="arm" pos="0.000 -0.128 0.1185" axis="0 0 1"/>
-        <inertial pos="-0.001 -0.085 0.120" mass="0.050" diaginertia="4.0e-5 1.2e-5 5.0e-5"/>
+        <!-- 0.050 kg in all: 0.035 here and the legs' bending mass (below, as the lower arm's). -->
+        <inertial pos="-0.001 -0.085 0.120" mass="0.035" diaginertia="2.8e-5 0.84e-5 3.5e-5"/>
         <geom class="arm" fromto="0.026 -0.128 0.121 -0.004 -0.040 0.123" size="0.0035"/>
         <geom class="arm" fromto="-0.026 -0.128 0.116 -0.004 -0.040 0.123" size="0.0035"/>
         <site name="acc_uca_chassis" pos="0.000 -0.115 0.120"/>
         <site name="acc_uca_hub" pos="-0.003 -0.048 0.122"/>
         <site name="ubj" pos="-0.004 -0.040 0.123"/>
+        <body name="uca_leg">
+          <joint name="uca_leg_bend" class="arm" pos="0.0 -0.128 0.1155" axis="0.9781 0 0.2079"/>
+          <inertial pos="0.0 -0.085 0.120" mass="0.015" diaginertia="1e-7 1e-7 1e-7"/>
+        </body>
       </body>
 
     </body>
