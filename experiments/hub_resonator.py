@@ -21,7 +21,7 @@ It works on scalar impedances at the hub: Z = 1 / (hub z receptance per load-cel
 linearised twin's tire alone (stock, soft), of the cars (wire, short stinger) less the stock tire
 alone, and of the suspension alone; adding the resonator's impedance and recoupling is exact for
 a mode acting along z at the hub and, for the rest, as exact as the vertical-only coupling of
-`tire_known.py` at the top peak (0.12 %). One grid point is then built in MuJoCo
+`tire_known.py` at the top peak (0.11 %). One grid point is then built in MuJoCo
 (`rig.variants.added_resonator` on the upright, at the hub) and measured through the same
 settling and linearisation as every configuration, to check the scalar prediction.
 

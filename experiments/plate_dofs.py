@@ -20,11 +20,11 @@ peaks (on the stinger):
 * ``plate_roll``: the plate rolling about the rail line (X through the bearing): both rails
   stand on that line, so a second bearing would stiffen this tilt but not lock it.
 
-Measured (244 s): the base twin has one 10-20 Hz peak (14.97 Hz); at 300 N m/rad the yaw puts
+Measured (351 s on a slower machine, with other runs): the base twin has one 10-20 Hz peak (14.97 Hz); at 300 N m/rad the yaw puts
 two there (14.88, 17.28 Hz), but the yaw, roll and steer modes couple through the tread, and
-the closest triplet of eigenvalues is 10.77 / 14.86 / 19.28 Hz; at 1600 N m/rad the yaw shows
-as a 34.0 Hz peak of the car. The bracket roll's mode sits near 32 Hz and pulls the first
-vertical mode down to 5.83-6.46 Hz; the plate roll's modes sit at 34-48 Hz (300-1000 N m/rad):
+the closest triplet of eigenvalues is 10.77 / 14.85 / 19.29 Hz; at 1600 N m/rad the yaw shows
+as a 33.96 Hz peak of the car. The bracket roll's mode sits near 32 Hz and pulls the first
+vertical mode down to 5.84-6.47 Hz; the plate roll's modes sit at 34-48 Hz (300-1000 N m/rad):
 the tire holds the hub and the suspension restrains the tilt, so neither comes into the band.
 
     python experiments/plate_dofs.py [--out DIR] [--rerun FILE.rrd] [--df HZ]
