@@ -129,6 +129,9 @@ def main(argv=None) -> int:
         "recoupled_soft_peaks_hz": [round(p.frequency_hz, 2) for p in rec_soft],
         "simulated_soft_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft],
         "max_peak_offset_pct": max((abs(o) for *_, o in m_v), default=float("nan")),
+        # Over the peaks the seed matched: its wire-driven cars show no first-vertical hump (the
+        # first peaks of its Fig 113, 5-25 Hz, are at 13.5 and 14.4 Hz).
+        "max_peak_offset_pct_10_60_hz": max((abs(o) for s, _, o in m_v if 10.0 <= s <= 60.0), default=float("nan")),
         "unmatched_simulated_peaks_hz": [round(p.frequency_hz, 2) for p in sim_soft if p.frequency_hz not in [s for s, *_ in m_v]],
         "unmatched_recoupled_peaks_hz": [round(p.frequency_hz, 2) for p in rec_soft
                                          if min((abs(p.frequency_hz / s.frequency_hz - 1) for s in sim_soft), default=1.0) > MATCH_TOLERANCE],
@@ -169,6 +172,8 @@ def main(argv=None) -> int:
         ("simulated soft-tire car, peaks 5-60 Hz (Hz)", "13.5, 14.4, 15.6, 48.3 (measured)", summary["simulated_soft_peaks_hz"], ""),
         ("recoupled soft-tire car, peaks (Hz)", "13.5, 14.4, 16.7, 47.7", summary["recoupled_soft_peaks_hz"], ""),
         ("worst matched peak offset, hub z (%)", 6.6, round(summary["max_peak_offset_pct"], 3), ""),
+        ("  the same over 10-60 Hz, the seed's matched peaks (%)", 6.6, round(summary["max_peak_offset_pct_10_60_hz"], 3),
+         "the seed's wire-driven cars show no first-vertical hump (Fig 113)"),
         ("simulated peaks with no recoupled one within 15 %, hub z (Hz)", "none", summary["unmatched_simulated_peaks_hz"] or "none",
          "not in the matched offsets above" if summary["unmatched_simulated_peaks_hz"] else ""),
         ("recoupled peaks with no simulated one within 15 %, hub z (Hz)", "none", summary["unmatched_recoupled_peaks_hz"] or "none",
