@@ -67,6 +67,20 @@ def test_dominant_peak_is_near_45_hz_and_dominates(car):
     assert top.magnitude_db - level_15 >= 10.0
 
 
+def test_no_peak_between_the_10_20_hz_band_and_the_dominant_peak(car):
+    """Figs 75-78: nothing shows between the arm peaks and the dominant one, although the car has
+    a heavily damped mode there (near 38 Hz). The arms' legs, which give the suspension alone its
+    52 / 57 Hz, put their car modes above the dominant peak; the bracket freedoms tried for the
+    same peaks showed in the car at 36-41 Hz (0ed7741 experiments/suspension_alone_dofs.py)."""
+    top = max(find_peaks(F, car[1]), key=lambda p: p.magnitude_db)
+    between = [p for p in peak_frequencies(F, car[1]) if 20.0 < p < top.frequency_hz]
+    assert not between, (between, top.frequency_hz)
+    modes = linear_modes(car[0])
+    assert any(30.0 <= f < top.frequency_hz for f, _, _ in modes), modes  # the hidden mode is there
+    legs = [f for f, _, _ in modes if f > top.frequency_hz]
+    assert len(legs) >= 2, modes  # the legs' car modes (49 / 56 Hz), above the dominant peak
+
+
 def test_every_10_20_hz_peak_is_one_of_the_seeds(car):
     arm = [p for p in peak_frequencies(F, car[1]) if 10.0 <= p <= 20.0]
     assert arm, "no peak in 10-20 Hz"
