@@ -37,7 +37,7 @@ import time
 import numpy as np
 
 import rig
-from fbs.peaks import find_peaks, highest_peak
+from fbs.peaks import find_peaks
 from rig.assembly import matched_preload_n
 from rig.linear import measured_hub_z
 from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
@@ -71,6 +71,23 @@ def resonator_impedance(w: np.ndarray, mass_kg: float, frequency_hz: float, damp
     return -mass_kg * w**2 * k / (k - mass_kg * w**2)
 
 
+def row_peaks(f: np.ndarray, stinger_car, soft_car, stock_wire_car, suspension_alone, ndigits: int | None = None) -> dict:
+    """The rows' peaks in the band from four hub z accelerances: each curve's peaks found once,
+    its top the highest of them (nan if none); frequencies rounded to ``ndigits`` if given."""
+    r = float if ndigits is None else (lambda x: round(x, ndigits))
+    found = {k: find_peaks(f, a, f_min=BAND_HZ[0], f_max=BAND_HZ[1])
+             for k, a in (("stinger_car", stinger_car), ("soft_car", soft_car), ("stock_wire_car", stock_wire_car),
+                          ("suspension_alone", suspension_alone))}
+
+    def top(k):
+        p = max(found[k], key=lambda q: q.magnitude_db, default=None)
+        return float("nan") if p is None else r(p.frequency_hz)
+
+    return {"stinger_car_top_hz": top("stinger_car"), "soft_car_top_hz": top("soft_car"),
+            "stock_wire_car_top_hz": top("stock_wire_car"),
+            **{f"{k}_peaks_hz": [r(p.frequency_hz) for p in found[k]] for k in ("stinger_car", "soft_car", "suspension_alone")}}
+
+
 class Impedances:
     """The twin's hub z impedances, and the rows' peaks with a resonator added to the suspension."""
 
@@ -82,21 +99,11 @@ class Impedances:
         self.susp_stinger = z["car_stinger"] - z["tire_stock"]  # likewise with the stinger on the hub
         self.susp_alone = z["suspension_alone"]
 
-    def _peaks(self, Z):
-        return find_peaks(self.f, -self.w**2 / Z, f_min=BAND_HZ[0], f_max=BAND_HZ[1])
-
-    def _top(self, Z) -> float:
-        p = highest_peak(self.f, -self.w**2 / Z, f_min=BAND_HZ[0], f_max=BAND_HZ[1])
-        return float("nan") if p is None else p.frequency_hz
-
     def rows(self, mass_kg: float = 0.0, frequency_hz: float = 50.0, damping_ratio: float = 0.02) -> dict:
         r = resonator_impedance(self.w, mass_kg, frequency_hz, damping_ratio) if mass_kg > 0 else 0.0
-        return {"stinger_car_top_hz": self._top(self.susp_stinger + r + self.tire_stock),
-                "soft_car_top_hz": self._top(self.susp_wire + r + self.tire_soft),
-                "stock_wire_car_top_hz": self._top(self.susp_wire + r + self.tire_stock),
-                "stinger_car_peaks_hz": [p.frequency_hz for p in self._peaks(self.susp_stinger + r + self.tire_stock)],
-                "soft_car_peaks_hz": [p.frequency_hz for p in self._peaks(self.susp_wire + r + self.tire_soft)],
-                "suspension_alone_peaks_hz": [p.frequency_hz for p in self._peaks(self.susp_alone + r)]}
+        a = -self.w**2  # hub z accelerance = a / impedance
+        return row_peaks(self.f, a / (self.susp_stinger + r + self.tire_stock), a / (self.susp_wire + r + self.tire_soft),
+                         a / (self.susp_wire + r + self.tire_stock), a / (self.susp_alone + r))
 
 
 def _matched(peaks, targets) -> bool:
@@ -148,18 +155,11 @@ def measured_with(edit, f) -> dict:
     w = 2 * math.pi * f
     acc = {name: -w**2 * frf.response("hub:z", "hub:z") for name, frf in frfs.items()}
 
-    def peaks(name):
-        return [round(p.frequency_hz, 2) for p in find_peaks(f, acc[name], f_min=BAND_HZ[0], f_max=BAND_HZ[1])]
-
-    def top(name):
-        return round(highest_peak(f, acc[name], f_min=BAND_HZ[0], f_max=BAND_HZ[1]).frequency_hz, 2)
-
     soft = measured_hub_z(rig.build("assembled", excitation="wire", tire="soft", friction=False, spec_edit=edit), f)
     frfs["car_wire_soft"] = soft
     acc["car_wire_soft"] = -w**2 * soft.response("hub:z", "hub:z")
-    return {"frfs": frfs, "accelerance": acc, "stinger_car_top_hz": top("car_stinger"), "soft_car_top_hz": top("car_wire_soft"),
-            "stock_wire_car_top_hz": top("car_wire"), "stinger_car_peaks_hz": peaks("car_stinger"),
-            "soft_car_peaks_hz": peaks("car_wire_soft"), "suspension_alone_peaks_hz": peaks("suspension_alone")}
+    return {"frfs": frfs, "accelerance": acc,
+            **row_peaks(f, acc["car_stinger"], acc["car_wire_soft"], acc["car_wire"], acc["suspension_alone"], ndigits=2)}
 
 
 def map_figure(path, points_by_zeta: dict) -> None:

@@ -60,17 +60,28 @@ def added_joint(body: str, name: str, axis: Sequence[float], pos: Sequence[float
         raise ValueError(f"joint {name!r}: stiffness and damping must be >= 0, got {stiffness}, {damping}")
 
     def edit(spec: mujoco.MjSpec) -> None:
-        parent = spec.body(body)
-        if parent is None:
-            raise ValueError(f"the spec has no body {body!r} to add joint {name!r} to")
-        j = parent.add_joint()
-        j.name = name
-        j.type = mujoco.mjtJoint.mjJNT_SLIDE if slide else mujoco.mjtJoint.mjJNT_HINGE
-        j.axis, j.pos = [float(v) for v in axis], [float(v) for v in pos]
-        j.stiffness = [float(stiffness), 0.0, 0.0]
-        j.damping = [float(damping), 0.0, 0.0]
+        _add_spring_joint(_body(spec, body, f"to add joint {name!r} to"), name, slide, axis, pos, stiffness, damping)
 
     return edit
+
+
+def _body(spec: mujoco.MjSpec, name: str, purpose: str) -> mujoco.MjsBody:
+    """The spec's body ``name``, or a ValueError saying what it was wanted for."""
+    body = spec.body(name)
+    if body is None:
+        raise ValueError(f"the spec has no body {name!r} {purpose}")
+    return body
+
+
+def _add_spring_joint(body: mujoco.MjsBody, name: str, slide: bool, axis: Sequence[float], pos: Sequence[float],
+                      stiffness: float, damping: float) -> None:
+    """A hinge (or slide) joint on ``body`` with a spring and a damper about its zero position."""
+    j = body.add_joint()
+    j.name = name
+    j.type = mujoco.mjtJoint.mjJNT_SLIDE if slide else mujoco.mjtJoint.mjJNT_HINGE
+    j.axis, j.pos = [float(v) for v in axis], [float(v) for v in pos]
+    j.stiffness = [float(stiffness), 0.0, 0.0]
+    j.damping = [float(damping), 0.0, 0.0]
 
 
 def added_resonator(parent: str, name: str, pos: Sequence[float], axis: Sequence[float], *, mass_kg: float,
@@ -85,22 +96,14 @@ def added_resonator(parent: str, name: str, pos: Sequence[float], axis: Sequence
     omega = 2.0 * math.pi * frequency_hz
 
     def edit(spec: mujoco.MjSpec) -> None:
-        body = spec.body(parent)
-        if body is None:
-            raise ValueError(f"the spec has no body {parent!r} to hang resonator {name!r} on")
-        child = body.add_body()
+        child = _body(spec, parent, f"to hang resonator {name!r} on").add_body()
         child.name = name
         child.pos = [float(v) for v in pos]
         child.mass = float(mass_kg)
         child.ipos = [0.0, 0.0, 0.0]  # the mass at the body's origin (unset, the compiler would place it elsewhere)
         child.inertia = [1e-9, 1e-9, 1e-9]
         child.explicitinertial = True
-        j = child.add_joint()
-        j.name = name
-        j.type = mujoco.mjtJoint.mjJNT_SLIDE
-        j.axis = [float(v) for v in axis]
-        j.stiffness = [mass_kg * omega**2, 0.0, 0.0]
-        j.damping = [2.0 * damping_ratio * mass_kg * omega, 0.0, 0.0]
+        _add_spring_joint(child, name, True, axis, (0.0, 0.0, 0.0), mass_kg * omega**2, 2.0 * damping_ratio * mass_kg * omega)
 
     return edit
 
