@@ -302,16 +302,20 @@ def fit_arm_legs(cal: Calibration, max_evaluations: int = 60) -> dict:
     """Stage 2b: the legs' bending stiffnesses for the suspension alone's 45, 52 and 57 Hz."""
     names = list(ARM_LEG_KNOBS)
 
-    def cost(z):
+    def apply(z):
         for name, v in zip(names, np.exp(z)):
             cal.set(ARM_LEG_KNOBS[name], v)
+
+    def cost(z):
+        apply(z)
         return _match(suspension_alone_peaks(cal), SUSPENSION_PEAKS_HZ, *SUSPENSION_BAND_HZ)
 
     z0 = np.log([cal.get(ARM_LEG_KNOBS[n]) for n in names])
     r = minimize(cost, z0, method="Nelder-Mead", options=dict(maxfev=max_evaluations, xatol=1e-3, fatol=1e-7))
-    best = r.x if r.fun <= cost(z0) else z0
-    cost(best)
-    return {n: float(v) for n, v in zip(names, np.exp(best))} | {"cost": float(min(r.fun, cost(best)))}
+    start_cost = cost(z0)
+    best, best_cost = (r.x, r.fun) if r.fun <= start_cost else (z0, start_cost)
+    apply(best)  # the calibration left at the best point (the last evaluation was the start)
+    return {n: float(v) for n, v in zip(names, np.exp(best))} | {"cost": float(best_cost)}
 
 
 # ----------------------------------------------------------------------------- report
