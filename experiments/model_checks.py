@@ -14,13 +14,15 @@ import numpy as np
 
 import rig
 from rig.checks import HUB_INTERFACE as HUB
-from rig.checks import hub_additivity, reduced_quarter_car
+from rig.checks import additivity_models, hub_additivity, reduced_quarter_car
 from fbs.peaks import find_peaks
 from rig.press import eq141_force_n, press_test
 
 
 def main() -> int:
-    check = hub_additivity(np.linspace(2.0, 60.0, 581))
+    f = np.linspace(2.0, 60.0, 581)
+    models = additivity_models()
+    check = hub_additivity(f, models=models)
     err, outs = check.error, list(check.assembled.outputs)
     print("additivity, tire alone + suspension alone vs assembled, max |error| / max |H| per entry, 2-60 Hz")
     print("rows", outs, "columns", HUB)
@@ -31,12 +33,12 @@ def main() -> int:
     with Calibration() as cal:
         cal.set(("corner", "tierod_stiffness_n_per_m"), 1.7e5)
         cal.changed()
-        stiff = hub_additivity(np.linspace(2.0, 60.0, 581)).error
+        stiff = hub_additivity(f).error
     print(f"additivity with stiff steering (tie rod 1.7e5 N/m): max {stiff.max():.1e}, hub z {stiff[2, 2]:.1e}")
     # What is left is the linearisation's finite-difference noise: smaller steps meet round-off,
     # larger ones the kinks of the tire's piecewise-linear static curve (printed below).
     for eps in (1e-7, 1e-6, 1e-5, 1e-4):
-        e = hub_additivity(np.linspace(2.0, 60.0, 233), eps=eps).error
+        e = err if eps == 1e-4 else hub_additivity(f, eps=eps, models=models).error  # 1e-4 is the default above
         print(f"additivity with finite-difference step {eps:.0e}: max {e.max():.1e}, hub z {e[2, 2]:.1e}")
     for config, kw in (("assembled", dict(stinger="short")), ("suspension_only", dict(stinger="short"))):
         ss = rig.linearize(rig.build(config, friction=False, **kw))

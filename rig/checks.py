@@ -137,18 +137,26 @@ class Additivity:
         return np.abs(self.coupled.H - self.assembled.H).max(axis=0) / np.abs(self.assembled.H).max(axis=0)
 
 
-def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-4) -> Additivity:
+def additivity_models(tire: str = "stock") -> tuple[mujoco.MjModel, mujoco.MjModel, mujoco.MjModel]:
+    """The three friction-free builds `hub_additivity` compares: the assembled car driven by
+    ideal hub actuators, the tire alone and the suspension alone, each under a dead load."""
+    return (build("assembled", excitation="virtual", friction=False, tire=tire),
+            build("tire_only", excitation="virtual", tire=tire),
+            build("suspension_only", support="dead_load", friction=False))
+
+
+def hub_additivity(frequency_hz, tire: str = "stock", eps: float = 1e-4, models: tuple | None = None) -> Additivity:
     """Linearised tire alone (dead load) + suspension alone (dead load), coupled on the full hub
     interface, against the linearised assembled car with the same tire (receptances); ``eps``
     is the linearisation's finite-difference step. The default 1e-4 is the step with the least
     finite-difference noise (`experiments/model_checks.py` prints 1e-7 to 1e-4): 1e-5 leaves
-    round-off that shows as 3e-4 at the sharp steer / spin resonances, while 1e-4 stays inside
-    a ramp of the tire's piecewise-linear static curve (the nearest kink is 0.2 mm away)."""
+    round-off that shows as 1.7e-4 at the sharp steer / spin resonances (2-60 Hz, 581 lines;
+    1e-4: 3.6e-5), while 1e-4 stays inside
+    a ramp of the tire's piecewise-linear static curve (the nearest kink is 0.2 mm away).
+    ``models``: the builds of `additivity_models` (for ``tire``), to reuse across steps."""
     hub = list(HUB_INTERFACE)
     outs = hub + ["sprung:z"]
-    A = build("assembled", excitation="virtual", friction=False, tire=tire)
-    T = build("tire_only", excitation="virtual", tire=tire)
-    S = build("suspension_only", support="dead_load", friction=False)
+    A, T, S = additivity_models(tire) if models is None else models
     YA = linear_frf(A, inputs=hub, outputs=outs, frequency_hz=frequency_hz, eps=eps)
     YT = linear_frf(T, inputs=hub, outputs=hub, frequency_hz=frequency_hz, eps=eps)
     YS = linear_frf(S, inputs=hub, outputs=outs, frequency_hz=frequency_hz, eps=eps)
