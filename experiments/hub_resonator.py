@@ -11,7 +11,8 @@ Three REFERENCE §4 rows pull the twin's suspension in different directions near
 
 The calibrated twin meets the second and the third (with the arms' legs, models/README.md), not
 the first. For the car's top peak to
-stay near 48 Hz when the tire softens, the suspension must add a mode of its own there, and the
+stay near 48 Hz when the tire softens, the suspension must add a mode of its own there (the
+other explanation, a tire stiffer in the car than alone, is `experiments/tire_stiffer_in_car.py`), and the
 only place it can act on the vertical-only interface is the hub. This study adds the most general
 such mode, a mass on a spring-damper hung at the hub (a hub-clamped frequency f, a modal mass m,
 a damping ratio), to the twin's suspension, and maps what it does to all three rows over a grid
