@@ -311,11 +311,11 @@ def fit_arm_legs(cal: Calibration, max_evaluations: int = 60) -> dict:
         return _match(suspension_alone_peaks(cal), SUSPENSION_PEAKS_HZ, *SUSPENSION_BAND_HZ)
 
     z0 = np.log([cal.get(ARM_LEG_KNOBS[n]) for n in names])
+    # Nelder-Mead evaluates the start first and returns the best point it evaluated, so the
+    # result is never worse than the start.
     r = minimize(cost, z0, method="Nelder-Mead", options=dict(maxfev=max_evaluations, xatol=1e-3, fatol=1e-7))
-    start_cost = cost(z0)
-    best, best_cost = (r.x, r.fun) if r.fun <= start_cost else (z0, start_cost)
-    apply(best)  # the calibration left at the best point (the last evaluation was the start)
-    return {n: float(v) for n, v in zip(names, np.exp(best))} | {"cost": float(best_cost)}
+    apply(r.x)  # the calibration left at the best point (the last evaluation may be another)
+    return {n: float(v) for n, v in zip(names, np.exp(r.x))} | {"cost": float(r.fun)}
 
 
 # ----------------------------------------------------------------------------- report

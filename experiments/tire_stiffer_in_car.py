@@ -18,19 +18,18 @@ stiffness at the car's tire load against lighter preloads.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 
 import numpy as np
 
 import rig
-from fbs.peaks import highest_peak
 from rig.assembly import assembled_statics
 from rig.linear import measured_hub_z
 from rig.press import eq141_force_n
 from rig.report import parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
+from tire_known import top_peak
 
 SOFT_CAR_TOP_HZ = 48.3  # Fig 114, measured
 STINGER_CAR_TOP_HZ = 46.5  # the calibration's target for "a dominant peak near 45 Hz"
@@ -42,17 +41,16 @@ LIGHT_PRELOADS_N = (2.0, 5.0, 10.0)
 
 
 def eq141_tangent_n_per_m(load_n: float) -> float:
-    """Tangent stiffness of Eq 141 at a road force (N), from its deflection on a fine grid."""
+    """Tangent stiffness of Eq 141 (`rig.press.eq141_force_n`) at a road force (N), on a fine grid."""
     d = np.linspace(0.0, 6.0, 60001)  # mm; Eq 141 rises monotonically to 62 N on this range
-    dmm = float(np.interp(load_n, eq141_force_n(d), d))
-    return 1e3 * (-3 * 0.0697 * dmm**2 + 2 * 1.2336 * dmm + 3.7936)
+    force = eq141_force_n(d)
+    return 1e3 * float(np.interp(load_n, force, np.gradient(force, d)))
 
 
 def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "tire_stiffer_in_car"), argv)
     t0 = time.perf_counter()
     f = np.arange(2.0, 75.0 + 1e-9, args.df)
-    w2 = (2 * math.pi * f) ** 2
     tops: dict[str, list[float]] = {car: [] for car in CARS}
     frfs = {}
     for s in SCALES:
@@ -60,7 +58,7 @@ def main(argv=None) -> int:
         for car, options in CARS.items():
             frf = measured_hub_z(rig.build("assembled", friction=False, **options, **scale), f)
             frfs[f"{car}_s{s:g}"] = frf
-            top = highest_peak(f, -w2 * frf.response("hub:z", "hub:z"), f_min=25.0, f_max=70.0)
+            top = top_peak(f, frf.response("hub:z", "hub:z"))  # 25-70 Hz
             tops[car].append(float("nan") if top is None else round(top.frequency_hz, 2))
         print(f"s = {s:g}: " + ", ".join(f"{car} top {tops[car][-1]:.2f} Hz" for car in CARS), flush=True)
 
