@@ -32,11 +32,11 @@ from fbs.analytic import SMALL_SCALE
 from fbs.peaks import highest_peak, peak_frequencies
 from rig.assembly import fit_ramps
 from rig.excitation import Multisine
+from rig.press import EQ141_N_MM
 from rig.frf import coherence, h1, periodic_spectra
 from rig.report import Curve, bode_figure, parse_study, study_parser, finish_study, write_summary
 from rig.store import StoredFRF, provenance, write_frfs
 
-EQ141_N_MM = (-0.0697, 1.2336, 3.7936, 0.0)
 #: RK4 at 0.5 ms: implicit Euler would add its own damping (zeta ~ omega T / 2, 1 % at 17 Hz
 #: even at 0.2 ms), which the lightly damped tire (zeta 0.028) shows as a few-% error.
 TIMESTEP_S = 0.0005

@@ -25,13 +25,15 @@ from .assembly import (
     tire_force,
 )
 
-__all__ = ["press_test", "eq141_force_n"]
+__all__ = ["press_test", "eq141_force_n", "EQ141_N_MM"]
+
+#: Seed Eq 141's polynomial coefficients, highest power first (N, d in mm), fitted on 0-62 N.
+EQ141_N_MM = (-0.0697, 1.2336, 3.7936, 0.0)
 
 
 def eq141_force_n(deflection_mm) -> np.ndarray:
     """Seed Eq 141: F = -0.0697 d^3 + 1.2336 d^2 + 3.7936 d (N, d in mm), fitted on 0-62 N."""
-    d = np.asarray(deflection_mm, float)
-    return -0.0697 * d**3 + 1.2336 * d**2 + 3.7936 * d
+    return np.polyval(EQ141_N_MM, np.asarray(deflection_mm, float))
 
 
 def press_test(tire: str = "stock", loads_n: Sequence[float] = (2, 5, 10, 15, 20, 25, 30, 40, 50, 62)):
