@@ -28,7 +28,8 @@ from rig.study import seed
 
 #: The studies by kind, in reading order (experiments/README.md).
 KINDS = {
-    "seed": ("tire_known", "suspension_known", "rig_validation", "preload", "small_scale_simulation", "analytical"),
+    "seed": ("tire_known", "suspension_known", "rig_validation", "preload", "small_scale_simulation", "analytical",
+             "rigid_ring"),
     "calibration": ("calibrate",),
     "investigations": ("friction_check", "visibility", "steer_spin", "plate_dofs", "bracket_axis", "hub_resonator",
                        "tire_stiffer_in_car"),
@@ -44,6 +45,9 @@ HEADLINES = (
     ("assembled car, control-arm peaks 10-20 Hz (Hz)", seed.ARM_PEAKS_HZ, "rig_validation", "arm_peaks_hz"),
     ("suspension alone on the stinger (Hz)", seed.SUSPENSION_ALONE_PEAKS_HZ, "rig_validation", "suspension_alone_peaks_hz"),
     ("decoupled tire, suspension known, stinger (Hz)", seed.DECOUPLED_TIRE_HZ, "suspension_known", "decoupled_tire_peak_hz_stock"),
+    ("full scale: loaded tire by decoupling (Hz)", seed.LOADED_TIRE_HZ, "rigid_ring", "loaded_tire_peak_hz"),
+    ("full scale: residual stiffness, car over tire alone (%)", seed.RESIDUAL_STIFFNESS_SHIFT_PCT, "rigid_ring",
+     "residual_stiffness_shift_pct"),
 )
 
 

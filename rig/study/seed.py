@@ -15,3 +15,12 @@ TIRE_ALONE_HZ = {"stock": 47.3, "soft": 39.8}
 DECOUPLED_TIRE_HZ = 49.3
 #: The stiff spring of Figs 99-102 (N/m).
 STIFF_SPRING_N_PER_M = 1538.0
+#: The full-scale rigid-ring quarter car (§5.2): the loaded tire by decoupling the analytic
+#: suspension (Fig 52), and how much stiffer the car's residual stiffness is than the tire
+#: alone's on average (Fig 49).
+LOADED_TIRE_HZ = 14.4
+RESIDUAL_STIFFNESS_SHIFT_PCT = 6.2
+#: The CenTiRe rig (§4.1): the as-built support-beam sway band, and the frequency the redesign's
+#: first mode lies "just above".
+AS_BUILT_SWAY_HZ = (10.0, 15.0)
+REDESIGN_FIRST_MODE_ABOVE_HZ = 70.0

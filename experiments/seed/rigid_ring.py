@@ -1,0 +1,291 @@
+"""Seed §5.2: the full-scale quarter car with the nonlinear rigid-ring tire, tested in the time domain.
+
+The tire law is identified first (`rig.fullscale.rigid_ring.identify_tire`). Then, as the seed ran
+it in Simulink: a sine sweep at the unsprung mass of the car (and of the four cars with ±10 %
+sprung or unsprung mass), band-limited noise on the tire alone and on the suspension alone, each
+from the static equilibrium on the MuJoCo model. From those records:
+
+* the tire tested alone, decoupled from the car, gives a wrong suspension (Fig 48), because the
+  residual stiffness traced in time sits 6.2 % lower in the tire alone than in the car (Figs 49-50);
+* the simulated suspension equals the analytic one (Fig 51), and decoupling the analytic suspension
+  from the car gives the loaded tire (Fig 52: peak and circle-fit damping);
+* that tire recoupled to the four new suspensions (the unsprung change carried by the suspension,
+  m_us = m_usA + m_usB) against the simulated cars (Figs 53-64), and Table 3 from their traces.
+
+    python experiments/seed/rigid_ring.py [--out DIR] [--duration S] [--segment S]
+
+Writes summary.json, report.md, frfs.h5 and PNG figures to DIR (default results/rigid_ring/).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import fbs
+from fbs.modal import circle_fit
+from fbs.peaks import find_peaks, highest_peak
+from rig.fullscale import rigid_ring as rr
+from rig.fullscale.time_test import band_limited_noise, log_sweep, receptance, run_force_test
+from rig.io.store import StoredFRF, provenance, write_frfs
+from rig.study.analysis import matched_offsets_pct
+from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.report import Curve, bode_figure, pyplot, rel_dev, save_figure, seed_marks, write_summary
+
+HUB = "hub:z"
+INTERFACE = [HUB]
+F_MIN, F_MAX = 0.5, 100.0
+#: The excitations span a fifth more than the analysed band each side: a band's edge has little
+#: force (a sweep's end, a filter's edge) and its FRF would be the noisiest line.
+EXCITED = (F_MIN / 1.25, F_MAX * 1.25)
+#: The seed's findings (REFERENCE.md §6).
+SEED = {
+    "assembled_peaks_hz": (1.16, 11.1), "belt_peak_hz": 68.0, "belt_level_below_main_db": 40.0,
+    "tire_alone_peak_hz": 13.7, "loaded_tire_peak_hz": 14.4, "loaded_tire_damping_ratio": 0.01,
+    "residual_swing_car_pct": 1.8, "residual_swing_tire_alone_pct": 0.25, "residual_stiffness_shift_pct": 6.2,
+    "recoupled_peak_error_band_hz": 2.0,
+}
+SEED_TABLE3 = {"original": (2.200e5, None, None), "+10% sprung": (2.212e5, 1.15e3, 0.5), "-10% sprung": (2.189e5, -1.16e3, -0.5),
+               "+10% unsprung": (2.202e5, 1.34e2, 0.06), "-10% unsprung": (2.199e5, -1.35e2, -0.06)}
+NOISE_SEED = {"tire_alone": 1, "suspension": 2}
+#: The peaks compared when recoupling: receptance peaks of at least this prominence.
+PEAK_PROMINENCE_DB = 0.01
+
+
+def residual_swing(car: rr.RigidRingCar, configuration: str, force_n: np.ndarray, dt: float) -> float:
+    """The largest |k_r(t) / k_r,static - 1| the linearised model predicts for ``force_n``: the
+    input level is scaled on it to give the seed's swing."""
+    n = 2 * force_n.size
+    f = np.fft.rfftfreq(n, dt)
+    lin = car.linearised(configuration)
+    frf = lin.assembled(f) if configuration == "car" else lin.tire(f)
+    belt = np.fft.irfft(frf.response("belt:z", HUB) * np.fft.rfft(force_n, n), n)
+    k_static = car.tangents_n_per_m(configuration)[1]
+    return float(car.tire.residual.k1_n_per_m2 * np.max(np.abs(belt)) / k_static)
+
+
+def trace(model, record) -> dict:
+    """The residual stiffness over the test: mean and largest swing about it."""
+    k = rr.tendon_tangent_n_per_m(model, "residual", record["residual"])
+    return {"k": k, "mean": float(k.mean()), "swing_pct": float(100 * np.max(np.abs(k / k.mean() - 1)))}
+
+
+def max_rel_error(got: fbs.FRF, want: fbs.FRF, band=None) -> float:
+    g, w = got.response(HUB, HUB), want.response(HUB, HUB)
+    keep = np.ones(g.size, bool) if band is None else (got.frequency_hz >= band[0]) & (got.frequency_hz <= band[1])
+    return float(np.max(np.abs(g - w)[keep]) / np.max(np.abs(w)[keep]))
+
+
+def measure(args) -> dict:
+    """Run every time-domain test; their FRFs, coherences and residual-stiffness traces."""
+    cars = rr.car_variants()
+    original = cars["original"]
+    dt = rr.build_model(original).opt.timestep
+    unit_sweep = log_sweep(*EXCITED, args.duration, 1.0, dt)
+    sweep_n = SEED["residual_swing_car_pct"] / 100 / residual_swing(original, "car", unit_sweep, dt)
+    unit_noise = band_limited_noise(*EXCITED, args.duration, 1.0, dt, NOISE_SEED["tire_alone"])
+    noise_n = SEED["residual_swing_tire_alone_pct"] / 100 / residual_swing(original, "tire_alone", unit_noise, dt)
+    print(f"levels: sweep {sweep_n:.1f} N amplitude on the cars, noise {noise_n:.2f} N rms on the tire alone "
+          "(set for the seed's residual-stiffness swings)", flush=True)
+    tests = [(f"car {name}", car, "car", sweep_n * unit_sweep) for name, car in cars.items()]
+    tests.append(("tire alone", original, "tire_alone", noise_n * unit_noise))
+    tests.append(("suspension alone", original, "suspension",
+                  sweep_n * band_limited_noise(*EXCITED, args.duration, 0.5, dt, NOISE_SEED["suspension"])))
+    out = {"frf": {}, "coherence": {}, "trace": {}, "levels_n": {"sweep_amplitude": sweep_n, "noise_rms": noise_n}, "timestep_s": dt}
+    for label, car, configuration, force in tests:
+        model = rr.build_model(car, configuration)
+        record = run_force_test(model, rr.static_state(car, model, configuration), force, label=label)
+        out["frf"][label], out["coherence"][label] = receptance(record, f_min=F_MIN, f_max=F_MAX, segment_s=args.segment)
+        if configuration != "suspension":
+            out["trace"][label] = trace(model, record)
+            out["trace"][label]["time_s"] = record.time_s
+    return out
+
+
+def evaluate(m: dict) -> tuple[dict, dict]:
+    cars = rr.car_variants()
+    original = cars["original"]
+    car, tire_alone = m["frf"]["car original"], m["frf"]["tire alone"]
+    f = car.frequency_hz
+    analytic_susp = {name: c.linearised().suspension(f).select([HUB], [HUB]) for name, c in cars.items()}
+    wrong = fbs.decouple(car, tire_alone, interface=INTERFACE)
+    loaded = fbs.decouple(car, analytic_susp["original"], interface=INTERFACE)
+    fit = circle_fit(f, loaded.to("mobility").response(HUB, HUB), f_min=8.0, f_max=25.0)
+    car_peaks = find_peaks(f, car.response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB)
+    main = max(car_peaks, key=lambda p: p.magnitude_db)
+    belt = max((p for p in car_peaks if p.frequency_hz > 40.0), key=lambda p: p.magnitude_db, default=None)
+    frfs = {"car_original": car, "tire_alone": tire_alone, "suspension_simulated": m["frf"]["suspension alone"],
+            "suspension_analytic": analytic_susp["original"], "suspension_from_tire_alone": wrong, "loaded_tire": loaded}
+    table3, offsets, below_2hz = {}, {}, {}
+    k_orig = m["trace"]["car original"]["mean"]
+    for name in cars:
+        k = m["trace"][f"car {name}"]["mean"]
+        table3[name] = {"mean_n_per_m": k, "change_n_per_m": None if name == "original" else k - k_orig,
+                        "percent": None if name == "original" else 100 * (k / k_orig - 1)}
+        if name == "original":
+            continue
+        recoupled = fbs.couple(loaded, analytic_susp[name], interface=INTERFACE)
+        simulated = m["frf"][f"car {name}"]
+        frfs[f"recoupled {name}"], frfs[f"car {name}"] = recoupled, simulated
+        pairs = matched_offsets_pct(find_peaks(f, recoupled.response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB),
+                                    find_peaks(f, simulated.response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB))
+        offsets[name] = max((abs(p[2]) for p in pairs), default=float("nan"))
+        below_2hz[name] = {"below_2_hz": max_rel_error(recoupled, simulated, (F_MIN, 2.0)),
+                           "above_2_hz": max_rel_error(recoupled, simulated, (2.0, F_MAX))}
+    k_car, k_alone = m["trace"]["car original"]["mean"], m["trace"]["tire alone"]["mean"]
+    tire_peak = highest_peak(f, tire_alone.response(HUB, HUB), f_min=8.0, f_max=25.0)
+    loaded_peak = highest_peak(f, loaded.response(HUB, HUB), f_min=8.0, f_max=25.0)
+    lin = original.linearised()
+    summary = {
+        "tire_alone_peak_hz": tire_peak.frequency_hz,
+        "loaded_tire_peak_hz": loaded_peak.frequency_hz,
+        "loaded_tire_damping_ratio": fit.damping_ratio,
+        "residual_stiffness_mean_n_per_m": {"car": k_car, "tire_alone": k_alone},
+        "residual_stiffness_shift_pct": 100 * (k_car / k_alone - 1),
+        "residual_stiffness_swing_pct": {"car": m["trace"]["car original"]["swing_pct"],
+                                         "tire_alone": m["trace"]["tire alone"]["swing_pct"]},
+        "table3": table3,
+        "recoupled_max_peak_offset_pct": offsets,
+        "recoupled_max_rel_error": below_2hz,
+        "assembled_peaks_hz": [p.frequency_hz for p in car_peaks if p.frequency_hz < 40.0],
+        "belt_peak_hz": belt.frequency_hz if belt else None,
+        "belt_level_below_main_db": main.magnitude_db - belt.magnitude_db if belt else None,
+        "wrong_suspension_max_rel_error": max_rel_error(wrong, analytic_susp["original"]),
+        "suspension_simulated_vs_analytic_max_rel_error": max_rel_error(m["frf"]["suspension alone"], analytic_susp["original"]),
+        "car_vs_linearised_max_rel_error": max_rel_error(car, lin.assembled(f).select([HUB], [HUB])),
+        "min_coherence": {k: float(np.min(v)) for k, v in m["coherence"].items()},
+        "levels_n": m["levels_n"],
+        "tire_law": law_summary(original.tire),
+    }
+    return summary, frfs
+
+
+def law_summary(tire: rr.RigidRingTire) -> dict:
+    car = rr.original_car()
+    return {"sidewall_k0_n_per_m": tire.sidewall.k0_n_per_m, "sidewall_k1_n_per_m2": tire.sidewall.k1_n_per_m2,
+            "residual_k0_n_per_m": tire.residual.k0_n_per_m, "residual_k1_n_per_m2": tire.residual.k1_n_per_m2,
+            "residual_damping_n_s_per_m": tire.residual_damping_n_s_per_m,
+            "sidewall_tangent_n_per_m": {c: car.tangents_n_per_m(c)[0] for c in ("car", "tire_alone")},
+            "series_stiffness_tire_alone_n_per_m": 1 / sum(1 / k for k in car.tangents_n_per_m("tire_alone"))}
+
+
+def figures(out, m: dict, frfs: dict, summary: dict) -> None:
+    f = frfs["car_original"].frequency_hz
+    y = lambda frf: frf.response(HUB, HUB)  # noqa: E731
+    lin = rr.original_car().linearised()
+    bode_figure(out / "fig46_car.png", [Curve(f, y(frfs["car_original"]), "simulated (sine sweep)"),
+                                        Curve(f, lin.assembled(f).response(HUB, HUB), "linearised at rest", "--")],
+                title="Quarter car with rigid-ring tire, unsprung mass", ylabel="receptance (m/N)",
+                marks=seed_marks(list(SEED["assembled_peaks_hz"]) + [SEED["belt_peak_hz"]]))
+    bode_figure(out / "fig47_tire_alone.png", [Curve(f, y(frfs["tire_alone"]), "simulated (band-limited noise)")],
+                title="Tire alone, unsprung mass", ylabel="receptance (m/N)", marks=seed_marks(SEED["tire_alone_peak_hz"]))
+    bode_figure(out / "fig48_wrong_suspension.png", [Curve(f, y(frfs["suspension_analytic"]), "suspension (analytic)"),
+                                                     Curve(f, y(frfs["suspension_from_tire_alone"]), "decoupled with the tire alone", "--")],
+                title="Decoupling the tire tested alone gives a wrong suspension", ylabel="receptance (m/N)")
+    bode_figure(out / "fig51_suspension.png", [Curve(f, y(frfs["suspension_analytic"]), "analytic"),
+                                               Curve(f, y(frfs["suspension_simulated"]), "simulated (noise)", "--")],
+                title="Suspension subsystem: simulated vs analytic", ylabel="receptance (m/N)")
+    bode_figure(out / "fig52_loaded_tire.png", [Curve(f, y(frfs["loaded_tire"]), "loaded tire (decoupled)"),
+                                                Curve(f, y(frfs["tire_alone"]), "tire alone (tested)", "--")],
+                title=f"Tire by decoupling the analytic suspension (zeta {summary['loaded_tire_damping_ratio']:.4f})",
+                ylabel="receptance (m/N)", marks=seed_marks([SEED["tire_alone_peak_hz"], SEED["loaded_tire_peak_hz"]]))
+    for name in ("+10% sprung", "-10% sprung", "+10% unsprung", "-10% unsprung"):
+        slug = name.replace("%", "pct").replace("+", "plus").replace("-", "minus").replace(" ", "_")
+        bode_figure(out / f"recoupled_{slug}.png", [Curve(f, y(frfs["car_original"]), "original car", ":"),
+                                                     Curve(f, y(frfs[f"car {name}"]), f"simulated car, {name}"),
+                                                     Curve(f, y(frfs[f"recoupled {name}"]), "recoupled", "--")],
+                    title=f"Loaded tire recoupled to the {name} suspension", ylabel="receptance (m/N)")
+    plt = pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.5))
+    for ax, window in zip(axes, (None, (30.0, 40.0))):
+        for label in ("car original", "tire alone", "car +10% sprung", "car -10% sprung"):
+            t, k = m["trace"][label]["time_s"], m["trace"][label]["k"]
+            keep = slice(None, None, 50) if window is None else (t >= window[0]) & (t <= window[1])
+            ax.plot(t[keep], k[keep], lw=0.6, label=label)
+        ax.set_ylabel("residual stiffness (N/m)")
+        ax.grid(alpha=0.3)
+    axes[0].set_title("Residual stiffness over the tests (Figs 49, 50, 55)")
+    axes[1].set_xlabel("time (s)")
+    axes[0].legend(fontsize=7)
+    save_figure(fig, out / "fig49_residual_stiffness.png")
+
+
+def report_rows(s: dict) -> list[tuple]:
+    rows = []
+
+    def add(name, seed, mine, how=""):
+        rows.append((name + how, seed, mine, rel_dev(mine, seed) if isinstance(seed, (int, float)) and mine is not None else ""))
+
+    for k, seed in enumerate(SEED["assembled_peaks_hz"]):
+        add(f"car peak {k + 1} (Hz)", seed, s["assembled_peaks_hz"][k] if k < len(s["assembled_peaks_hz"]) else None)
+    add("belt peak (Hz)", SEED["belt_peak_hz"], s["belt_peak_hz"])
+    add("belt level below the main peak (dB)", SEED["belt_level_below_main_db"], s["belt_level_below_main_db"])
+    add("tire alone peak (Hz)", SEED["tire_alone_peak_hz"], s["tire_alone_peak_hz"], " [identified]")
+    add("loaded tire peak, decoupled (Hz)", SEED["loaded_tire_peak_hz"], s["loaded_tire_peak_hz"], " [identified]")
+    add("loaded tire damping ratio, circle fit", SEED["loaded_tire_damping_ratio"], s["loaded_tire_damping_ratio"], " [identified]")
+    add("mean residual stiffness, car (N/m)", 2.2e5, s["residual_stiffness_mean_n_per_m"]["car"], " [identified]")
+    add("car over tire alone, mean residual stiffness (%)", SEED["residual_stiffness_shift_pct"], s["residual_stiffness_shift_pct"], " [identified]")
+    add("residual stiffness swing, car (±%)", SEED["residual_swing_car_pct"], s["residual_stiffness_swing_pct"]["car"], " [input level]")
+    add("residual stiffness swing, tire alone (%)", SEED["residual_swing_tire_alone_pct"], s["residual_stiffness_swing_pct"]["tire_alone"], " [input level]")
+    for name, (mean, change, pct) in SEED_TABLE3.items():
+        t = s["table3"][name]
+        add(f"Table 3 {name}: mean (N/m)", mean, t["mean_n_per_m"])
+        if change is not None:
+            add(f"Table 3 {name}: change (N/m)", change, t["change_n_per_m"])
+            add(f"Table 3 {name}: change (%)", pct, t["percent"])
+    rows.append(("suspension from the tire alone, max rel. error", "wrong (Fig 48)", s["wrong_suspension_max_rel_error"], ""))
+    rows.append(("simulated vs analytic suspension, max rel. error", "agree (Fig 51)", s["suspension_simulated_vs_analytic_max_rel_error"], ""))
+    for name, off in s["recoupled_max_peak_offset_pct"].items():
+        e = s["recoupled_max_rel_error"][name]
+        rows.append((f"recoupled {name}: largest peak offset (%)", "match", off, ""))
+        rows.append((f"recoupled {name}: max rel. error below / above 2 Hz", "small below 2 Hz",
+                     f"{e['below_2_hz']:.3g} / {e['above_2_hz']:.3g}", ""))
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = study_parser(__doc__, "rigid_ring", df_hz=None)
+    parser.add_argument("--duration", type=float, default=360.0, help="length of each test, s (default: the seed's 360)")
+    parser.add_argument("--segment", type=float, default=40.0, help="Welch segment, s: the FRFs' resolution is 1/segment Hz")
+    args = parse_study(parser, argv, positive=["duration", "segment"])
+    if args.segment > args.duration / 2:
+        parser.error(f"--segment {args.segment} s needs a --duration of at least twice that")
+    t0 = time.perf_counter()
+    print(f"rigid-ring quarter car (seed §5.2): seven time-domain tests of {args.duration:g} s ...", flush=True)
+    m = measure(args)
+    summary, frfs = evaluate(m)
+    summary["duration_s"], summary["segment_s"] = args.duration, args.segment
+    figures(args.out, m, frfs, summary)
+    params = {"duration_s": args.duration, "segment_s": args.segment, "levels_n": m["levels_n"]}
+    groups = {}
+    measured_as = {"car_original": "car original", "tire_alone": "tire alone", "suspension_simulated": "suspension alone"}
+    for name, frf in frfs.items():
+        coh = m["coherence"].get(measured_as.get(name, name))  # measured FRFs keep their coherence
+        groups[name.replace(" ", "_").replace("%", "pct")] = StoredFRF(frf, coh, provenance({**params, "frf": name}, seed=None))
+    write_frfs(args.out / "frfs.h5", groups)
+    write_summary(args.out, summary)
+    law = summary["tire_law"]
+    notes = (
+        "Rows marked [identified] are the seed numbers the tire law was fitted to; [input level] rows are set by the "
+        "force level; every other row is a result. The law: sidewall and residual springs F(d) = k0 d + k1 d^2/2, "
+        f"residual k0 = {law['residual_k0_n_per_m']:.4g} N/m, k1 = {law['residual_k1_n_per_m2']:.4g} N/m^2; sidewall "
+        f"k0 = {law['sidewall_k0_n_per_m']:.4g} N/m, k1 = {law['sidewall_k1_n_per_m2']:.4g} N/m^2 (tangent "
+        f"{law['sidewall_tangent_n_per_m']['tire_alone']:.4g} N/m alone, {law['sidewall_tangent_n_per_m']['car']:.4g} N/m "
+        f"in the car); residual damping {law['residual_damping_n_s_per_m']:.4g} N s/m. The tire alone's series stiffness "
+        f"is {law['series_stiffness_tire_alone_n_per_m']:.4g} N/m, Table 2's 170 kN/m 'sidewall': a 170 kN/m sidewall "
+        "in series with the residual could not reach 13.7 Hz (rig/fullscale/rigid_ring.py says why).\n\n"
+        f"Force levels: sweep {m['levels_n']['sweep_amplitude']:.4g} N, noise {m['levels_n']['noise_rms']:.4g} N rms; "
+        f"{args.duration:g} s tests, {args.segment:g} s Welch segments. The linearised car and the swept car differ by "
+        f"at most {summary['car_vs_linearised_max_rel_error']:.3g} (relative to the peak)."
+    )
+    return finish_study(args.out, "Rigid-ring quarter car, time-domain FBS (seed §5.2)", report_rows(summary), notes=notes,
+                        wall_s=time.perf_counter() - t0,
+                        echo={k: summary[k] for k in ("tire_alone_peak_hz", "loaded_tire_peak_hz", "loaded_tire_damping_ratio",
+                                                      "residual_stiffness_shift_pct", "belt_peak_hz", "belt_level_below_main_db",
+                                                      "wrong_suspension_max_rel_error", "recoupled_max_peak_offset_pct")})
+
+
+if __name__ == "__main__":
+    sys.exit(run_study(main))
