@@ -29,7 +29,7 @@ from rig.study import seed
 #: The studies by kind, in reading order (experiments/README.md).
 KINDS = {
     "seed": ("tire_known", "suspension_known", "rig_validation", "preload", "small_scale_simulation", "analytical",
-             "rigid_ring"),
+             "rigid_ring", "full_scale_rig"),
     "calibration": ("calibrate",),
     "investigations": ("friction_check", "visibility", "steer_spin", "plate_dofs", "bracket_axis", "hub_resonator",
                        "tire_stiffer_in_car"),
@@ -48,6 +48,10 @@ HEADLINES = (
     ("full scale: loaded tire by decoupling (Hz)", seed.LOADED_TIRE_HZ, "rigid_ring", "loaded_tire_peak_hz"),
     ("full scale: residual stiffness, car over tire alone (%)", seed.RESIDUAL_STIFFNESS_SHIFT_PCT, "rigid_ring",
      "residual_stiffness_shift_pct"),
+    ("full scale: CenTiRe frame as built, modes below 100 Hz (Hz)", "-".join(f"{x:g}" for x in seed.AS_BUILT_SWAY_HZ),
+     "full_scale_rig", "frame_modes_hz.as_built"),
+    ("full scale: CenTiRe frame redesigned, modes below 100 Hz (Hz)", f"above {seed.REDESIGN_FIRST_MODE_ABOVE_HZ:g}",
+     "full_scale_rig", "frame_modes_hz.redesigned"),
 )
 
 
@@ -64,7 +68,9 @@ def headlines(results: Path) -> list[str]:
         path = results / study / "summary.json"
         if not path.is_file():
             continue
-        value = json.loads(path.read_text()).get(key)
+        value = json.loads(path.read_text())
+        for part in key.split("."):  # a dotted key reads into a nested summary
+            value = value.get(part) if isinstance(value, dict) else None
         rows.append(f"| {what} | {_shown(seed_value)} | {_shown(value) if value is not None else 'missing'} | "
                     f"`{study}/summary.json` `{key}` |")
     if not rows:

@@ -31,7 +31,7 @@ from rig.fullscale import rigid_ring as rr
 from rig.fullscale.time_test import band_limited_noise, log_sweep, receptance, run_force_test
 from rig.io.store import StoredFRF, provenance, write_frfs
 from rig.study.analysis import matched_offsets_pct
-from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.cli import finish_study, parse_time_domain_study, run_study
 from rig.study.report import Curve, bode_figure, pyplot, rel_dev, save_figure, seed_marks, write_summary
 
 HUB = "hub:z"
@@ -54,18 +54,6 @@ NOISE_SEED = {"tire_alone": 1, "suspension": 2}
 PEAK_PROMINENCE_DB = 0.01
 
 
-def residual_swing(car: rr.RigidRingCar, configuration: str, force_n: np.ndarray, dt: float) -> float:
-    """The largest |k_r(t) / k_r,static - 1| the linearised model predicts for ``force_n``: the
-    input level is scaled on it to give the seed's swing."""
-    n = 2 * force_n.size
-    f = np.fft.rfftfreq(n, dt)
-    lin = car.linearised(configuration)
-    frf = lin.assembled(f) if configuration == "car" else lin.tire(f)
-    belt = np.fft.irfft(frf.response("belt:z", HUB) * np.fft.rfft(force_n, n), n)
-    k_static = car.tangents_n_per_m(configuration)[1]
-    return float(car.tire.residual.k1_n_per_m2 * np.max(np.abs(belt)) / k_static)
-
-
 def trace(model, record) -> dict:
     """The residual stiffness over the test: mean and largest swing about it."""
     k = rr.tendon_tangent_n_per_m(model, "residual", record["residual"])
@@ -84,9 +72,9 @@ def measure(args) -> dict:
     original = cars["original"]
     dt = rr.build_model(original).opt.timestep
     unit_sweep = log_sweep(*EXCITED, args.duration, 1.0, dt)
-    sweep_n = SEED["residual_swing_car_pct"] / 100 / residual_swing(original, "car", unit_sweep, dt)
+    sweep_n = SEED["residual_swing_car_pct"] / 100 / rr.residual_swing(original, "car", unit_sweep, dt)
     unit_noise = band_limited_noise(*EXCITED, args.duration, 1.0, dt, NOISE_SEED["tire_alone"])
-    noise_n = SEED["residual_swing_tire_alone_pct"] / 100 / residual_swing(original, "tire_alone", unit_noise, dt)
+    noise_n = SEED["residual_swing_tire_alone_pct"] / 100 / rr.residual_swing(original, "tire_alone", unit_noise, dt)
     print(f"levels: sweep {sweep_n:.1f} N amplitude on the cars, noise {noise_n:.2f} N rms on the tire alone "
           "(set for the seed's residual-stiffness swings)", flush=True)
     tests = [(f"car {name}", car, "car", sweep_n * unit_sweep) for name, car in cars.items()]
@@ -114,6 +102,8 @@ def evaluate(m: dict) -> tuple[dict, dict]:
     loaded = fbs.decouple(car, analytic_susp["original"], interface=INTERFACE)
     fit = circle_fit(f, loaded.to("mobility").response(HUB, HUB), f_min=8.0, f_max=25.0)
     car_peaks = find_peaks(f, car.response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB)
+    tire_alone_belt = max((p for p in find_peaks(f, tire_alone.response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB)
+                           if p.frequency_hz > 40.0), key=lambda p: p.magnitude_db, default=None)
     main = max(car_peaks, key=lambda p: p.magnitude_db)
     belt = max((p for p in car_peaks if p.frequency_hz > 40.0), key=lambda p: p.magnitude_db, default=None)
     frfs = {"car_original": car, "tire_alone": tire_alone, "suspension_simulated": m["frf"]["suspension alone"],
@@ -152,14 +142,28 @@ def evaluate(m: dict) -> tuple[dict, dict]:
         "assembled_peaks_hz": [p.frequency_hz for p in car_peaks if p.frequency_hz < 40.0],
         "belt_peak_hz": belt.frequency_hz if belt else None,
         "belt_level_below_main_db": main.magnitude_db - belt.magnitude_db if belt else None,
+        "tire_alone_belt_peak_hz": tire_alone_belt.frequency_hz if tire_alone_belt else None,
         "wrong_suspension_max_rel_error": max_rel_error(wrong, analytic_susp["original"]),
         "suspension_simulated_vs_analytic_max_rel_error": max_rel_error(m["frf"]["suspension alone"], analytic_susp["original"]),
         "car_vs_linearised_max_rel_error": max_rel_error(car, lin.assembled(f).select([HUB], [HUB])),
         "min_coherence": {k: float(np.min(v)) for k, v in m["coherence"].items()},
         "levels_n": m["levels_n"],
         "tire_law": law_summary(original.tire),
+        "sidewall_held_at_tire_alone": sidewall_counterfactual(original, f),
     }
     return summary, frfs
+
+
+def sidewall_counterfactual(car: rr.RigidRingCar, f) -> dict:
+    """The linearised car and loaded tire if the sidewall kept its tire-alone stiffness in the car
+    (only the residual nonlinear): where the belt mode and the loaded tire's peak would sit."""
+    from dataclasses import replace
+
+    lin = replace(car.linearised("car"), tire_stiffness_n_per_m=car.tangents_n_per_m("tire_alone")[0])
+    high = f[f > 40.0]
+    belt = max(find_peaks(high, lin.assembled(high).response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB),
+               key=lambda p: p.magnitude_db, default=None)
+    return {"loaded_tire_peak_hz": rr.tire_peak_hz(lin), "belt_peak_hz": belt.frequency_hz if belt else None}
 
 
 def law_summary(tire: rr.RigidRingTire) -> dict:
@@ -202,8 +206,13 @@ def figures(out, m: dict, frfs: dict, summary: dict) -> None:
     for ax, window in zip(axes, (None, (30.0, 40.0))):
         for label in ("car original", "tire alone", "car +10% sprung", "car -10% sprung"):
             t, k = m["trace"][label]["time_s"], m["trace"][label]["k"]
-            keep = slice(None, None, 50) if window is None else (t >= window[0]) & (t <= window[1])
-            ax.plot(t[keep], k[keep], lw=0.6, label=label)
+            if window is None:  # 360 s of oscillation: its envelope, per half second
+                n = int(round(0.5 / (t[1] - t[0])))
+                blocks = k[: k.size // n * n].reshape(-1, n)
+                ax.fill_between(t[: blocks.shape[0] * n : n], blocks.min(axis=1), blocks.max(axis=1), alpha=0.5, label=label)
+            else:
+                keep = (t >= window[0]) & (t <= window[1])
+                ax.plot(t[keep], k[keep], lw=0.6, label=label)
         ax.set_ylabel("residual stiffness (N/m)")
         ax.grid(alpha=0.3)
     axes[0].set_title("Residual stiffness over the tests (Figs 49, 50, 55)")
@@ -246,12 +255,7 @@ def report_rows(s: dict) -> list[tuple]:
 
 
 def main(argv=None) -> int:
-    parser = study_parser(__doc__, "rigid_ring", df_hz=None)
-    parser.add_argument("--duration", type=float, default=360.0, help="length of each test, s (default: the seed's 360)")
-    parser.add_argument("--segment", type=float, default=40.0, help="Welch segment, s: the FRFs' resolution is 1/segment Hz")
-    args = parse_study(parser, argv, positive=["duration", "segment"])
-    if args.segment > args.duration / 2:
-        parser.error(f"--segment {args.segment} s needs a --duration of at least twice that")
+    args = parse_time_domain_study(__doc__, "rigid_ring", argv, duration_help="length of each test")
     t0 = time.perf_counter()
     print(f"rigid-ring quarter car (seed §5.2): seven time-domain tests of {args.duration:g} s ...", flush=True)
     m = measure(args)
@@ -266,6 +270,15 @@ def main(argv=None) -> int:
         groups[name.replace(" ", "_").replace("%", "pct")] = StoredFRF(frf, coh, provenance({**params, "frf": name}, seed=None))
     write_frfs(args.out / "frfs.h5", groups)
     write_summary(args.out, summary)
+    if args.rerun:  # the FRFs and the residual-stiffness traces (every 10th sample), side by side in the viewer
+        from rig.io.viewer import close_recording, log_frf, log_series, open_recording
+
+        rec = open_recording(args.rerun)
+        for name, frf in frfs.items():
+            log_frf(rec, name, frf)
+        for label, tr in m["trace"].items():
+            log_series(rec, f"residual_stiffness/{label.replace(' ', '_').replace('%', 'pct')}", tr["time_s"][::10], tr["k"][::10])
+        close_recording(rec)
     law = summary["tire_law"]
     notes = (
         "Rows marked [identified] are the seed numbers the tire law was fitted to; [input level] rows are set by the "
@@ -276,6 +289,14 @@ def main(argv=None) -> int:
         f"in the car); residual damping {law['residual_damping_n_s_per_m']:.4g} N s/m. The tire alone's series stiffness "
         f"is {law['series_stiffness_tire_alone_n_per_m']:.4g} N/m, Table 2's 170 kN/m 'sidewall': a 170 kN/m sidewall "
         "in series with the residual could not reach 13.7 Hz (rig/fullscale/rigid_ring.py says why).\n\n"
+        f"The car's belt mode sits at {summary['belt_peak_hz']:.4g} Hz, not near 68 Hz: with the residual only 6.2 % "
+        "stiffer in the car, the 13.7 to 14.4 Hz rise needs the loaded sidewall "
+        f"{100 * (law['sidewall_tangent_n_per_m']['car'] / law['sidewall_tangent_n_per_m']['tire_alone'] - 1):.0f} % stiffer "
+        f"than alone, and that lifts the belt; the tire alone's belt mode is at {summary['tire_alone_belt_peak_hz']:.4g} Hz. "
+        "Held at its tire-alone stiffness, the sidewall would put the car's belt at "
+        f"{summary['sidewall_held_at_tire_alone']['belt_peak_hz']:.4g} Hz and the loaded tire at "
+        f"{summary['sidewall_held_at_tire_alone']['loaded_tire_peak_hz']:.4g} Hz; §5.2's lesson is the 14.4 Hz, so the "
+        "law keeps that.\n\n"
         f"Force levels: sweep {m['levels_n']['sweep_amplitude']:.4g} N, noise {m['levels_n']['noise_rms']:.4g} N rms; "
         f"{args.duration:g} s tests, {args.segment:g} s Welch segments. The linearised car and the swept car differ by "
         f"at most {summary['car_vs_linearised_max_rel_error']:.3g} (relative to the peak)."

@@ -36,7 +36,7 @@ from ..model.spec_tools import load_spec
 
 __all__ = [
     "GRAVITY_M_PER_S2", "HardeningSpring", "RigidRingTire", "RigidRingCar", "SEED_TIRE_TARGETS",
-    "identify_tire", "original_car", "car_variants", "tire_peak_hz", "tire_modal_damping", "tendon_tangent_n_per_m", "build_model", "static_state", "CONFIGURATIONS",
+    "identify_tire", "original_car", "car_variants", "tire_peak_hz", "tire_modal_damping", "tendon_tangent_n_per_m", "residual_swing", "build_model", "static_state", "CONFIGURATIONS",
     "TABLE2_TIRE_STIFFNESS_N_PER_M",
 ]
 
@@ -265,6 +265,18 @@ def build_model(car: RigidRingCar, configuration: str = "car") -> mujoco.MjModel
         spec.delete(bodies["belt"])
         spec.option.gravity = [0.0, 0.0, 0.0]  # free in z: the suspension alone has no static point
     return spec.compile()
+
+
+def residual_swing(car: RigidRingCar, configuration: str, force_n: np.ndarray, timestep_s: float) -> float:
+    """The largest ``|k_r(t) / k_r,static - 1|`` the linearised ``configuration`` ("car" or
+    "tire_alone") predicts for the hub force record ``force_n``: the residual tangent swings
+    with the belt's displacement, ``k1 |z_belt|``. A test's level is scaled on it."""
+    n = 2 * force_n.size
+    f = np.fft.rfftfreq(n, timestep_s)
+    lin = car.linearised(configuration)
+    frf = lin.assembled(f) if configuration == "car" else lin.tire(f)
+    belt = np.fft.irfft(frf.response("belt:z", "hub:z") * np.fft.rfft(force_n, n), n)
+    return float(car.tire.residual.k1_n_per_m2 * np.max(np.abs(belt)) / car.tangents_n_per_m(configuration)[1])
 
 
 def tendon_tangent_n_per_m(model: mujoco.MjModel, tendon: str, length_m) -> np.ndarray:

@@ -106,7 +106,9 @@ def run_force_test(model: mujoco.MjModel, qpos0: np.ndarray, force_n: np.ndarray
             control = force_n[start:start + chunk, None]
             states, sensors = mujoco.rollout.rollout(model, data, state, control[None])
             states, sensors = states[0], sensors[0]
-            if not np.all(np.isfinite(states)):
+            # MuJoCo resets a diverged simulation and warns: its warning counters are the evidence.
+            bad = [mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS]
+            if not np.all(np.isfinite(states)) or any(data.warning[w].number for w in bad):
                 raise DivergenceError(f"{label}: the simulation diverged by t = {(start + control.shape[0]) * dt:.2f} s")
             state = states[-1]
             rows.append(sensors)
@@ -133,12 +135,14 @@ def _check_contact(model, sensors, start: int, dt: float, label: str) -> None:
             raise InvalidTestError(f"{label}: {what} at t = {(start + lifted[0]) * dt:.3f} s; lower the force level")
 
 
-def receptance(record: TimeRecord, output: str = "zu", *, f_min: float, f_max: float, segment_s: float,
+def receptance(record: TimeRecord, output="zu", *, f_min: float, f_max: float, segment_s: float,
                dof: str = "hub:z") -> tuple[fbs.FRF, np.ndarray]:
-    """H1 receptance (Welch, Hann, half overlap) of ``output`` per unit hub force between ``f_min``
-    and ``f_max``, with the zero-order hold divided out, and its coherence."""
+    """H1 receptance (Welch, Hann, half overlap) of ``output`` (a channel's name or a displacement
+    record) per unit hub force between ``f_min`` and ``f_max``, with the zero-order hold divided
+    out, and its coherence."""
     dt = record.timestep_s
-    response = record[output] - record[output][0]
+    samples = record[output] if isinstance(output, str) else np.asarray(output, float)
+    response = samples - samples[0]
     s = spectra(record.force_n, response, dt, segment_samples=int(round(segment_s / dt)))
     keep = (s.frequency_hz >= f_min) & (s.frequency_hz <= f_max)
     f = s.frequency_hz[keep]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .report import REPORT_HEADER, write_report
 
-__all__ = ["default_out_dir", "study_parser", "parse_study", "finish_study", "run_study"]
+__all__ = ["default_out_dir", "study_parser", "parse_study", "parse_time_domain_study", "finish_study", "run_study"]
 
 
 def default_out_dir(name: str) -> Path:
@@ -37,6 +37,19 @@ def parse_study(parser: argparse.ArgumentParser, argv=None, *, positive: Sequenc
         if getattr(args, name) is not None and not getattr(args, name) > 0:
             parser.error(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
     args.out.mkdir(parents=True, exist_ok=True)
+    return args
+
+
+def parse_time_domain_study(doc: str, name: str, argv=None, *, duration_help: str) -> argparse.Namespace:
+    """`study_parser` and `parse_study` for a study of time-domain tests: ``--duration S`` (each
+    test's length, default the seed's 360 s) and ``--segment S`` (Welch segment, default 40 s),
+    the segment at most half the duration."""
+    parser = study_parser(doc, name, df_hz=None)
+    parser.add_argument("--duration", type=float, default=360.0, help=f"{duration_help}, s (default: the seed's 360)")
+    parser.add_argument("--segment", type=float, default=40.0, help="Welch segment, s: the FRFs' resolution is 1/segment Hz")
+    args = parse_study(parser, argv, positive=["duration", "segment"])
+    if args.segment > args.duration / 2:
+        parser.error(f"--segment {args.segment} s needs a --duration of at least twice that")
     return args
 
 
