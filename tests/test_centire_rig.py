@@ -32,6 +32,16 @@ def test_redesign_puts_the_first_frame_mode_just_above_70_hz():
     assert 70.0 < modes[0] < 80.0
 
 
+@pytest.mark.parametrize("design", ["as_built", "redesigned"])
+def test_frame_modes_have_converged(design):
+    """Doubling the modal segments (24 to 48) moves the first frame mode by under 0.5 %; the
+    time-domain model's coarse beams are stiff but within 6 %."""
+    fine = centire.frame_modes_hz(design, segments=48)[0]
+    assert centire.frame_modes_hz(design)[0] == pytest.approx(fine, rel=0.005)
+    coarse = centire.frame_modes_hz(design, as_simulated=True)[0]
+    assert fine <= coarse <= 1.06 * fine
+
+
 @pytest.mark.parametrize("outer_in, below", [(4.0, True), (6.0, False)])
 def test_the_chosen_tube_is_the_lightest_that_sways_in_the_seed_band(outer_in, below):
     """With the seed's 3/8 in wall, a 4 in tube sways below 10 Hz; 5 in (the chosen) is the
@@ -111,4 +121,5 @@ def test_full_scale_rig_study(tmp_path):
     assert 70.0 < s["frame_modes_hz"]["redesigned"][0]
     assert s["fbs_error_pct"]["as_built"] > 3 * s["fbs_error_pct"]["redesigned"]
     assert s["wheel_hop_error_pct"]["as_built"] > 3 * s["wheel_hop_error_pct"]["redesigned"]
+    assert s["fbs_error_pct"]["redesigned"] < 0.1  # the redesign leaves the decoupled tire as on rigid ground
     assert (tmp_path / "frfs.h5").is_file() and (tmp_path / "report.md").is_file()

@@ -35,15 +35,46 @@ def test_hardening_spring_statics_and_fit():
 
 
 def test_identified_law_meets_its_targets():
+    """Exactly: the residual's 2.2e5 N/m and 6.2 %, the tire alone's 13.7 Hz, the loaded tire's
+    1 % damping. As a compromise, each within 2.5 % of the seed: the loaded tire's 14.4 Hz, the
+    car's 11.1 Hz wheel hop and 68 Hz belt mode. Both springs harden."""
     car = rr.original_car()
     targets = rr.SEED_TIRE_TARGETS
     k_car, k_alone = car.tangents_n_per_m("car")[1], car.tangents_n_per_m("tire_alone")[1]
     assert k_car == pytest.approx(targets["residual_car_mean_n_per_m"], rel=1e-9)
     assert k_car / k_alone == pytest.approx(targets["residual_car_over_tire_alone"], rel=1e-9)
     assert rr.tire_peak_hz(car.linearised("tire_alone")) == pytest.approx(targets["tire_alone_peak_hz"], abs=1e-4)
-    assert rr.tire_peak_hz(car.linearised("car")) == pytest.approx(targets["loaded_tire_peak_hz"], abs=1e-4)
     assert rr.tire_modal_damping(car.linearised("car"))[1] == pytest.approx(0.01, abs=1e-6)
-    assert car.tire.sidewall.k1_n_per_m2 > 0 and car.tire.residual.k1_n_per_m2 > 0  # both harden
+    hop, belt = rr.car_peaks_hz(car.linearised("car"))
+    for got, key in ((rr.tire_peak_hz(car.linearised("car")), "loaded_tire_peak_hz"), (hop, "car_wheel_hop_hz"), (belt, "car_belt_hz")):
+        assert got == pytest.approx(targets[key], rel=0.025), key
+    assert car.tire.sidewall.k1_n_per_m2 > 0 and car.tire.residual.k1_n_per_m2 > 0
+
+
+def test_table2_170_kn_per_m_is_the_tires_series_stiffness():
+    """On a 170 kN/m sidewall in series with the residual the tire alone peaks far below the seed's
+    13.7 Hz; the identified tire's sidewall and residual in series come within 5 % of 170 kN/m."""
+    from dataclasses import replace
+
+    car = rr.original_car()
+    alone = car.linearised("tire_alone")
+    assert rr.tire_peak_hz(replace(alone, tire_stiffness_n_per_m=170e3)) < 0.9 * 13.7
+    k_side, k_res = car.tangents_n_per_m("tire_alone")
+    assert 1 / (1 / k_side + 1 / k_res) == pytest.approx(170e3, rel=0.05)
+
+
+def test_section_5_1_1_tire_reads_the_same_way():
+    """The seed's 3-DOF tire (§5.1.1: 14.09 and 71.17 Hz) with the tire's 17.5 kg and the 7.25 kg
+    belt, undamped: its two stiffnesses solve to a residual within 2 % of Table 3's 2.2e5 N/m and
+    a sidewall over four times Table 2's 170 kN/m."""
+    from scipy.optimize import brentq
+
+    w1, w2 = (2 * np.pi * np.array([14.09, 71.17])) ** 2
+    m_a, m_b = 17.5, 7.25
+    product = w1 * w2 * m_a * m_b  # k_side k_res
+    k_side = brentq(lambda k: k / m_a + k / m_b + product / (k * m_b) - (w1 + w2), 4e5, 5e6)
+    assert product / k_side == pytest.approx(2.2e5, rel=0.02)
+    assert k_side > 4 * 170e3
 
 
 @pytest.mark.parametrize("variant", list(TABLE3))
@@ -109,8 +140,21 @@ def test_swept_car_matches_its_linearisation():
     assert coh.min() > 0.99
 
 
-def test_zoh_correction_matters():
-    """Without dividing out the hold, a 0.5 ms step lags by pi f dt: 9 degrees at 100 Hz."""
+def test_zero_order_hold_correction_is_needed_and_right():
+    """Near the belt mode (50-95 Hz) the swept car matches its linearisation line by line to 1 %
+    with the hold divided out; without it the 0.5 ms hold's lag (pi f dt, 9 degrees at 100 Hz)
+    leaves errors over 5 %."""
+    car = rr.original_car()
+    model = rr.build_model(car)
+    force = log_sweep(30.0, 120.0, 40.0, 200.0, model.opt.timestep, tail_s=2.0)
+    record = run_force_test(model, rr.static_state(car, model), force, label="sweep", progress=False)
+    frf, _ = receptance(record, f_min=50.0, f_max=95.0, segment_s=4.0)
+    f = frf.frequency_hz
+    ref = car.linearised().assembled(f).response("hub:z", "hub:z")
+    corrected = frf.response("hub:z", "hub:z")
+    held = corrected * zoh_response(f, model.opt.timestep)  # what H1 reads before the correction
+    assert np.max(np.abs(corrected / ref - 1)) < 0.01
+    assert np.max(np.abs(held / ref - 1)) > 0.05
     assert np.degrees(-np.angle(zoh_response(100.0, 0.0005))) == pytest.approx(9.0, rel=1e-9)
 
 
@@ -163,11 +207,34 @@ def test_rigid_ring_study_reproduces_section_5_2(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["loaded_tire_peak_hz"] == pytest.approx(14.4, abs=0.1)
+    assert s["loaded_tire_peak_hz"] == pytest.approx(14.4, rel=0.025)  # the law's compromise
     assert s["tire_alone_peak_hz"] == pytest.approx(13.7, abs=0.1)
+    assert s["loaded_tire_damping_ratio"] == pytest.approx(0.01, rel=0.15)  # circle fit on the measured FRF
     assert s["residual_stiffness_shift_pct"] == pytest.approx(6.2, abs=0.2)
+    assert s["belt_peak_hz"] == pytest.approx(68.0, rel=0.025)
     assert s["wrong_suspension_max_rel_error"] > 0.3
     assert s["suspension_simulated_vs_analytic_max_rel_error"] < 0.05
     assert max(s["recoupled_max_peak_offset_pct"].values()) < 2.0
     assert set(s["table3"]) == {"original", "+10% sprung", "-10% sprung", "+10% unsprung", "-10% unsprung"}
+    for variant, (change, _) in TABLE3.items():  # measured in the time domain: sign and size as the seed's
+        assert s["table3"][variant]["change_n_per_m"] == pytest.approx(change, rel=0.1)
     assert (tmp_path / "frfs.h5").is_file() and (tmp_path / "report.md").is_file()
+
+
+def test_a_study_ends_on_a_rig_or_fbs_error_with_one_line(capsys):
+    """`run_study` turns an error of the rig or of fbs into one line on stderr and exit status 2
+    (as the CLI does), and lets a bug's traceback through."""
+    from rig.study.cli import run_study
+
+    def invalid():
+        raise InvalidTestError("tire alone: the tire left the road at t = 1.000 s; lower the force level")
+
+    def narrow():
+        raise fbs.FBSError("the peak at 14.1 Hz has fewer than 5 lines above 0.5 of its magnitude")
+
+    for main in (invalid, narrow):
+        assert run_study(main) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and err.count("\n") == 1
+    with pytest.raises(ZeroDivisionError):
+        run_study(lambda: 1 / 0)

@@ -25,14 +25,14 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 import fbs
-from fbs.peaks import find_peaks
+from fbs.peaks import find_peaks, highest_peak
 from rig.fullscale import centire
 from rig.fullscale import rigid_ring as rr
 from rig.fullscale.time_test import log_sweep, receptance, run_force_test
 from rig.io.store import StoredFRF, provenance, write_frfs
 from rig.study import seed
 from rig.study.cli import finish_study, parse_time_domain_study, run_study
-from rig.study.report import Curve, bode_figure, pyplot, save_figure, seed_marks, write_summary
+from rig.study.report import Curve, bode_figure, pyplot, rel_dev, save_figure, seed_marks, write_summary
 
 HUB = "hub:z"
 F_MIN, F_MAX = 0.5, 70.0  # the band of interest of the full-scale system (§4.1.1)
@@ -58,8 +58,8 @@ def measure(args, car: rr.RigidRingCar) -> dict:
     unit = log_sweep(*EXCITED, args.duration, 1.0, dt)
     level = RESIDUAL_SWING / rr.residual_swing(car, "car", unit, dt)
     print(f"sweep {EXCITED[0]:g}-{EXCITED[1]:g} Hz over {args.duration:g} s at {level:.1f} N on the car in each rig", flush=True)
-    for rig in RIGS[1:]:
-        assert models[rig].opt.timestep == dt, "every rig runs the same force record"
+    if any(models[rig].opt.timestep != dt for rig in RIGS):
+        raise SystemExit("the rigs' MJCF steps differ; every rig must run the same force record")
 
     def run(rig):
         record = run_force_test(models[rig], rest[rig], level * unit, label=f"car in the {rig.replace('_', ' ')} rig")
@@ -94,6 +94,16 @@ def offset_sensitivity(car: rr.RigidRingCar, f: np.ndarray) -> dict:
     return out
 
 
+def frame_parameters(frame: centire.Frame) -> dict:
+    """The frame's chosen dimensions, as the MJCF gives them (models/mjcf/full_scale/centire_rig.xml)."""
+    return {"beam_outer_m": frame.beam_outer_m, "beam_wall_m": frame.beam_wall_m, "beam_height_m": frame.beam_height_m,
+            "beam_segments_time_domain": frame.beam_segments, "beam_segments_modal": frame.modal_segments,
+            "bearing_heights_m": list(frame.bearing_heights_m), "bearing_stiffness_n_per_m": frame.bearing_stiffness_n_per_m,
+            "strut_mount_offset_m": list(frame.strut_mount_offset_m), "brace_heights_m": list(frame.brace_heights_m),
+            "brace_outer_m": frame.brace_outer_m, "brace_wall_m": frame.brace_wall_m, "brace_length_m": frame.brace_length_m,
+            "frame_damping_ratio": frame.damping_ratio, "tire_horizontal_n_per_m": list(frame.tire_horizontal_n_per_m)}
+
+
 def evaluate(m: dict, car: rr.RigidRingCar) -> tuple[dict, dict]:
     frf = m["frf"]
     f = frf["ideal"].frequency_hz
@@ -104,8 +114,13 @@ def evaluate(m: dict, car: rr.RigidRingCar) -> tuple[dict, dict]:
     exact_tire = car.linearised().tire(f).response(HUB, HUB)
     y = lambda x: x.response(HUB, HUB)  # noqa: E731
     frame = {d: centire.frame_modes_hz(d) for d in ("as_built", "redesigned")}
+    coarse = centire.frame_of()
     summary = {
         "frame_modes_hz": frame,
+        "frame_modes_hz_time_domain_model": {d: centire.frame_modes_hz(d, as_simulated=True) for d in ("as_built", "redesigned")},
+        "wheel_hop_peak_hz": {r: highest_peak(f, y(frf[r]), f_min=WHEEL_HOP_BAND_HZ[0], f_max=WHEEL_HOP_BAND_HZ[1]).frequency_hz
+                              for r in RIGS},
+        "frame": frame_parameters(coarse),
         "modes_with_car_hz": m["modes_with_car_hz"],
         "fbs_error_pct": {r: max_rel_error_pct(y(tires[r]), y(tires["ideal"]), keep) for r in ("as_built", "redesigned")},
         "fbs_error_ideal_vs_linearised_tire_pct": max_rel_error_pct(y(tires["ideal"]), exact_tire, keep),
@@ -153,21 +168,30 @@ def figures(out, m: dict, frfs: dict, summary: dict) -> None:
 def report_rows(s: dict) -> list[tuple]:
     a, r = s["frame_modes_hz"]["as_built"], s["frame_modes_hz"]["redesigned"]
     in_band = [x for x in a if seed.AS_BUILT_SWAY_HZ[0] <= x <= seed.AS_BUILT_SWAY_HZ[1]]
+    first_r = r[0] if r else None
     rows = [
         ("as built: frame modes in 10-15 Hz (Hz)", "10-15 (sway)", in_band, "in band" if in_band else "none in band"),
         ("as built: frame modes below 100 Hz (Hz)", "", a, ""),
-        ("redesigned: first frame mode (Hz)", "just above 70", r[0] if r else "none below 100",
-         "above 70" if r and r[0] > seed.REDESIGN_FIRST_MODE_ABOVE_HZ else "NOT above 70"),
+        ("redesigned: first frame mode (Hz)", "just above 70", first_r if r else "none below 100",
+         "above 70" if first_r and first_r > seed.REDESIGN_FIRST_MODE_ABOVE_HZ else "NOT above 70"),
         ("redesigned: frame modes below 100 Hz (Hz)", "", r, ""),
+        ("the time-domain model's frame modes (as built / redesigned, Hz)", "",
+         f"{', '.join(f'{x:.4g}' for x in s['frame_modes_hz_time_domain_model']['as_built'])} / "
+         f"{', '.join(f'{x:.4g}' for x in s['frame_modes_hz_time_domain_model']['redesigned'])}", "coarser beams"),
     ]
+    for rig in RIGS:
+        name = rig.replace("_", " ")
+        rows.append((f"{name}: car wheel-hop peak (Hz)", 11.1, s["wheel_hop_peak_hz"][rig], rel_dev(s["wheel_hop_peak_hz"][rig], 11.1)))
+        rows.append((f"{name}: modes with the car in the rig, below 100 Hz (Hz)", "", s["modes_with_car_hz"][rig], ""))
     for rig in ("as_built", "redesigned"):
         name = rig.replace("_", " ")
         rows.append((f"{name}: car FRF error in the wheel-hop band 9-13 Hz (%)", "", s["wheel_hop_error_pct"][rig], ""))
         rows.append((f"{name}: decoupled tire, largest error 0.5-70 Hz (%)", "", s["fbs_error_pct"][rig], ""))
-    rows.append(("rigid ground: decoupled tire against the linearised loaded tire (%)", "", s["fbs_error_ideal_vs_linearised_tire_pct"], ""))
+    rows.append(("rigid ground: decoupled tire against the linearised loaded tire (%)", "", s["fbs_error_ideal_vs_linearised_tire_pct"],
+                 "the sweep's estimate at a 1 % peak"))
     for design, by_offset in s["linearised_fbs_error_pct_by_offset_m"].items():
-        rows.append((f"{design.replace('_', ' ')}, linearised: decoupled tire error (%) with the strut 0 / 0.1 / 0.2 / 0.4 m off centre",
-                     "", " / ".join(f"{v:.3g}" for v in by_offset.values()), ""))
+        rows.append((f"{design.replace('_', ' ')}, linearised: decoupled tire error (%) with the strut "
+                     + " / ".join(by_offset) + " m off centre", "", " / ".join(f"{v:.3g}" for v in by_offset.values()), ""))
     for rig in RIGS:
         rows.append((f"{rig.replace('_', ' ')}: measured car against the rig linearised (%)", "", s["measured_vs_linearised_pct"][rig], ""))
     return rows
@@ -191,19 +215,20 @@ def main(argv=None) -> int:
         from rig.io.viewer import save_frfs
 
         save_frfs(args.rerun, frfs, quantity="receptance")
-    frame = centire.frame_of()
+    fr = summary["frame"]
     notes = (
-        f"Frame: four {frame.beam_outer_m / 0.0254:g} in square steel tubes ({frame.beam_wall_m / 0.0254:g} in wall), "
-        f"{frame.beam_height_m:g} m, {frame.beam_segments} segments each, clamped; the cage ({car.sprung_mass_kg:g} kg) on two "
-        f"bearing blocks per rail at {', '.join(f'{z:g}' for z in frame.bearing_heights_m)} m; the strut mount "
-        f"{abs(frame.strut_mount_offset_m[0]):g} m off the cage's centre of mass (the coupling of the frame's pitching sway into "
-        f"the vertical FRF). Redesign: struts to the walls at {', '.join(f'{z:g}' for z in frame.brace_heights_m)} m. "
-        "models/mjcf/full_scale/centire_rig.xml says why each was chosen. The frame modes are the frame and cage alone; "
-        "with the car in the rig (its unsprung mass and belt ride with the cage sideways: the vertical-only tire holds "
-        "nothing across) they are " + "; ".join(f"{r.replace('_', ' ')}: " + ", ".join(f"{x:.1f}" for x in v)
-                                                    for r, v in summary["modes_with_car_hz"].items()) + " Hz.\n\n"
+        f"Frame: four {fr['beam_outer_m'] / 0.0254:g} in square steel tubes ({fr['beam_wall_m'] / 0.0254:g} in wall), "
+        f"{fr['beam_height_m']:g} m, clamped; the cage ({car.sprung_mass_kg:g} kg) on two bearing blocks per rail at "
+        f"{', '.join(f'{z:g}' for z in fr['bearing_heights_m'])} m; the strut mount {abs(fr['strut_mount_offset_m'][0]):g} m off "
+        "the cage's centre of mass (the asymmetry through which the frame's pitching sway reaches the vertical FRF). "
+        f"Redesign: {fr['brace_outer_m'] / 0.0254:.3g} in OD pipe struts to the walls at "
+        f"{', '.join(f'{z:g}' for z in fr['brace_heights_m'])} m. models/mjcf/full_scale/centire_rig.xml says why each was "
+        f"chosen. The frame modes are the frame and cage alone, the beams in {fr['beam_segments_modal']} segments; the "
+        f"time-domain tests use {fr['beam_segments_time_domain']}. With the car in the rig its unsprung mass and belt ride "
+        "with the cage sideways, held only by the tire's contact stiffness, which adds modes near the frame's.\n\n"
         f"Sweep {EXCITED[0]:g}-{EXCITED[1]:g} Hz over {args.duration:g} s at {m['level_n']:.4g} N, {args.segment:g} s Welch "
-        "segments; the rigid-ground tire is the one decoupled from the car on rigid ground."
+        "segments; the rigid-ground tire is the one decoupled from the car on rigid ground (the same estimate, so what "
+        "differs is the frame)."
     )
     return finish_study(args.out, "The full-scale CenTiRe rig, as built and redesigned (seed §4.1)", report_rows(summary),
                         notes=notes, wall_s=time.perf_counter() - t0,

@@ -148,26 +148,28 @@ def evaluate(m: dict) -> tuple[dict, dict]:
         "car_vs_linearised_max_rel_error": max_rel_error(car, lin.assembled(f).select([HUB], [HUB])),
         "min_coherence": {k: float(np.min(v)) for k, v in m["coherence"].items()},
         "levels_n": m["levels_n"],
-        "tire_law": law_summary(original.tire),
-        "sidewall_held_at_tire_alone": sidewall_counterfactual(original, f),
+        "tire_law": law_summary(original),
+        "alternative_for_14_4_hz": fourteen_four_alternative(original),
     }
     return summary, frfs
 
 
-def sidewall_counterfactual(car: rr.RigidRingCar, f) -> dict:
-    """The linearised car and loaded tire if the sidewall kept its tire-alone stiffness in the car
-    (only the residual nonlinear): where the belt mode and the loaded tire's peak would sit."""
+def fourteen_four_alternative(car: rr.RigidRingCar) -> dict:
+    """The trade-off the law's compromise makes: the sidewall tangent in the car that would put
+    the loaded tire at the seed's 14.4 Hz, and where that puts the car's wheel hop and belt."""
     from dataclasses import replace
 
-    lin = replace(car.linearised("car"), tire_stiffness_n_per_m=car.tangents_n_per_m("tire_alone")[0])
-    high = f[f > 40.0]
-    belt = max(find_peaks(high, lin.assembled(high).response(HUB, HUB), min_prominence_db=PEAK_PROMINENCE_DB),
-               key=lambda p: p.magnitude_db, default=None)
-    return {"loaded_tire_peak_hz": rr.tire_peak_hz(lin), "belt_peak_hz": belt.frequency_hz if belt else None}
+    from scipy.optimize import brentq
+
+    lin = car.linearised("car")
+    with_k = lambda k: replace(lin, tire_stiffness_n_per_m=k)  # noqa: E731
+    k = brentq(lambda k: rr.tire_peak_hz(with_k(k)) - SEED["loaded_tire_peak_hz"], car.tangents_n_per_m("tire_alone")[0], 1e7)
+    hop, belt = rr.car_peaks_hz(with_k(k))
+    return {"sidewall_tangent_n_per_m": k, "wheel_hop_hz": hop, "belt_peak_hz": belt}
 
 
-def law_summary(tire: rr.RigidRingTire) -> dict:
-    car = rr.original_car()
+def law_summary(car: rr.RigidRingCar) -> dict:
+    tire = car.tire
     return {"sidewall_k0_n_per_m": tire.sidewall.k0_n_per_m, "sidewall_k1_n_per_m2": tire.sidewall.k1_n_per_m2,
             "residual_k0_n_per_m": tire.residual.k0_n_per_m, "residual_k1_n_per_m2": tire.residual.k1_n_per_m2,
             "residual_damping_n_s_per_m": tire.residual_damping_n_s_per_m,
@@ -201,9 +203,23 @@ def figures(out, m: dict, frfs: dict, summary: dict) -> None:
                                                      Curve(f, y(frfs[f"car {name}"]), f"simulated car, {name}"),
                                                      Curve(f, y(frfs[f"recoupled {name}"]), "recoupled", "--")],
                     title=f"Loaded tire recoupled to the {name} suspension", ylabel="receptance (m/N)")
+    susp = {name: c.linearised().suspension(f).response(HUB, HUB) for name, c in rr.car_variants().items()}
+    for fig_name, kind in (("fig56_sprung_suspensions.png", "sprung"), ("fig61_unsprung_suspensions.png", "unsprung")):
+        bode_figure(out / fig_name, [Curve(f, susp["original"], "original")]
+                    + [Curve(f, susp[f"{sign}10% {kind}"], f"{sign}10 % {kind} mass", style) for sign, style in (("+", "--"), ("-", ":"))],
+                    title=f"Analytic suspensions with the {kind} mass changed", ylabel="receptance (m/N)")
+    low = f <= 2.0
+    for name in ("+10% sprung", "-10% sprung"):
+        slug = name.replace("%", "pct").replace("+", "plus").replace("-", "minus").replace(" ", "_")
+        bode_figure(out / f"recoupled_{slug}_below_2hz.png",
+                    [Curve(f[low], y(frfs[f"car {name}"])[low], f"simulated car, {name}"),
+                     Curve(f[low], y(frfs[f"recoupled {name}"])[low], "recoupled", "--")],
+                    title=f"Below 2 Hz: {name} (Figs 58, 60)", ylabel="receptance (m/N)")
     plt = pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.5))
-    for ax, window in zip(axes, (None, (30.0, 40.0))):
+    # Fig 50's window: ten seconds around where the sweep passes 1.6 Hz, as the seed's 30-40 s did.
+    t_16 = np.log(1.6 / EXCITED[0]) / np.log(EXCITED[1] / EXCITED[0]) * summary["duration_s"]
+    for ax, window in zip(axes, (None, (t_16 - 5.0, t_16 + 5.0))):
         for label in ("car original", "tire alone", "car +10% sprung", "car -10% sprung"):
             t, k = m["trace"][label]["time_s"], m["trace"][label]["k"]
             if window is None:  # 360 s of oscillation: its envelope, per half second
@@ -215,7 +231,7 @@ def figures(out, m: dict, frfs: dict, summary: dict) -> None:
                 ax.plot(t[keep], k[keep], lw=0.6, label=label)
         ax.set_ylabel("residual stiffness (N/m)")
         ax.grid(alpha=0.3)
-    axes[0].set_title("Residual stiffness over the tests (Figs 49, 50, 55)")
+    axes[0].set_title("Residual stiffness over the tests (Figs 49, 55) and around 1.6 Hz of the sweep (Fig 50)")
     axes[1].set_xlabel("time (s)")
     axes[0].legend(fontsize=7)
     save_figure(fig, out / "fig49_residual_stiffness.png")
@@ -228,12 +244,14 @@ def report_rows(s: dict) -> list[tuple]:
         rows.append((name + how, seed, mine, rel_dev(mine, seed) if isinstance(seed, (int, float)) and mine is not None else ""))
 
     for k, seed in enumerate(SEED["assembled_peaks_hz"]):
-        add(f"car peak {k + 1} (Hz)", seed, s["assembled_peaks_hz"][k] if k < len(s["assembled_peaks_hz"]) else None)
-    add("belt peak (Hz)", SEED["belt_peak_hz"], s["belt_peak_hz"])
+        add(f"car peak {k + 1} (Hz)", seed, s["assembled_peaks_hz"][k] if k < len(s["assembled_peaks_hz"]) else None,
+            " [compromise]" if k == 1 else "")
+    add("belt peak (Hz)", SEED["belt_peak_hz"], s["belt_peak_hz"], " [compromise]")
     add("belt level below the main peak (dB)", SEED["belt_level_below_main_db"], s["belt_level_below_main_db"])
     add("tire alone peak (Hz)", SEED["tire_alone_peak_hz"], s["tire_alone_peak_hz"], " [identified]")
-    add("loaded tire peak, decoupled (Hz)", SEED["loaded_tire_peak_hz"], s["loaded_tire_peak_hz"], " [identified]")
-    add("loaded tire damping ratio, circle fit", SEED["loaded_tire_damping_ratio"], s["loaded_tire_damping_ratio"], " [identified]")
+    add("loaded tire peak, decoupled (Hz)", SEED["loaded_tire_peak_hz"], s["loaded_tire_peak_hz"], " [compromise]")
+    add("loaded tire damping ratio, circle fit", SEED["loaded_tire_damping_ratio"], s["loaded_tire_damping_ratio"],
+        " [identified, on the linearised tire]")
     add("mean residual stiffness, car (N/m)", 2.2e5, s["residual_stiffness_mean_n_per_m"]["car"], " [identified]")
     add("car over tire alone, mean residual stiffness (%)", SEED["residual_stiffness_shift_pct"], s["residual_stiffness_shift_pct"], " [identified]")
     add("residual stiffness swing, car (±%)", SEED["residual_swing_car_pct"], s["residual_stiffness_swing_pct"]["car"], " [input level]")
@@ -281,22 +299,23 @@ def main(argv=None) -> int:
         close_recording(rec)
     law = summary["tire_law"]
     notes = (
-        "Rows marked [identified] are the seed numbers the tire law was fitted to; [input level] rows are set by the "
-        "force level; every other row is a result. The law: sidewall and residual springs F(d) = k0 d + k1 d^2/2, "
+        "Rows marked [identified] are the seed numbers the tire law was fitted to (on the linearised model; the study "
+        "measures them in the time domain), [compromise] the three it was fitted to as well as one tangent can, "
+        "[input level] rows are set by the force level; every other row is a result. The law: sidewall and residual springs F(d) = k0 d + k1 d^2/2, "
         f"residual k0 = {law['residual_k0_n_per_m']:.4g} N/m, k1 = {law['residual_k1_n_per_m2']:.4g} N/m^2; sidewall "
         f"k0 = {law['sidewall_k0_n_per_m']:.4g} N/m, k1 = {law['sidewall_k1_n_per_m2']:.4g} N/m^2 (tangent "
         f"{law['sidewall_tangent_n_per_m']['tire_alone']:.4g} N/m alone, {law['sidewall_tangent_n_per_m']['car']:.4g} N/m "
         f"in the car); residual damping {law['residual_damping_n_s_per_m']:.4g} N s/m. The tire alone's series stiffness "
         f"is {law['series_stiffness_tire_alone_n_per_m']:.4g} N/m, Table 2's 170 kN/m 'sidewall': a 170 kN/m sidewall "
         "in series with the residual could not reach 13.7 Hz (rig/fullscale/rigid_ring.py says why).\n\n"
-        f"The car's belt mode sits at {summary['belt_peak_hz']:.4g} Hz, not near 68 Hz: with the residual only 6.2 % "
-        "stiffer in the car, the 13.7 to 14.4 Hz rise needs the loaded sidewall "
-        f"{100 * (law['sidewall_tangent_n_per_m']['car'] / law['sidewall_tangent_n_per_m']['tire_alone'] - 1):.0f} % stiffer "
-        f"than alone, and that lifts the belt; the tire alone's belt mode is at {summary['tire_alone_belt_peak_hz']:.4g} Hz. "
-        "Held at its tire-alone stiffness, the sidewall would put the car's belt at "
-        f"{summary['sidewall_held_at_tire_alone']['belt_peak_hz']:.4g} Hz and the loaded tire at "
-        f"{summary['sidewall_held_at_tire_alone']['loaded_tire_peak_hz']:.4g} Hz; §5.2's lesson is the 14.4 Hz, so the "
-        "law keeps that.\n\n"
+        "The loaded tire's peak, the car's wheel hop and its belt are [compromise] rows: the sidewall's tangent in the "
+        f"car ({law['sidewall_tangent_n_per_m']['car']:.4g} N/m, "
+        f"{100 * (law['sidewall_tangent_n_per_m']['car'] / law['sidewall_tangent_n_per_m']['tire_alone'] - 1):.1f} % above "
+        "alone) is the least-squares compromise among them. A sidewall stiff enough for the seed's 14.4 Hz "
+        f"({summary['alternative_for_14_4_hz']['sidewall_tangent_n_per_m']:.4g} N/m) would put the wheel hop at "
+        f"{summary['alternative_for_14_4_hz']['wheel_hop_hz']:.4g} Hz and the belt at "
+        f"{summary['alternative_for_14_4_hz']['belt_peak_hz']:.4g} Hz. The tire alone's belt mode is at "
+        f"{summary['tire_alone_belt_peak_hz']:.4g} Hz.\n\n"
         f"Force levels: sweep {m['levels_n']['sweep_amplitude']:.4g} N, noise {m['levels_n']['noise_rms']:.4g} N rms; "
         f"{args.duration:g} s tests, {args.segment:g} s Welch segments. The linearised car and the swept car differ by "
         f"at most {summary['car_vs_linearised_max_rel_error']:.3g} (relative to the peak)."

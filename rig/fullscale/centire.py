@@ -41,8 +41,9 @@ DESIGNS = ("ideal", "as_built", "redesigned")
 #: Length of the residual tendon to its anchor below the road: the cage's sway of a millimetre
 #: changes it by 1e-10 m, so it stays the vertical spring it is in the rigid-ring car.
 ROAD_ANCHOR_M = 1.0e4
-#: Length of a bearing block's tendons (rail to a far site on the cage): the cage's travel along
-#: the rail of a few mm changes it by about 1e-6 of that travel.
+#: Length of a bearing block's tendons (rail to a far site on the cage): along the rail the cage
+#: travels dz and the length changes by dz^2 / (2 L), 5e-7 m for 3 mm, a force of 100 N at 2e8 N/m
+#: (the static point is settled with it; in a test it varies with dz^2, far below the car's forces).
 BEARING_LEVER_M = 10.0
 TIRE_RADIUS_M = 0.313
 
@@ -61,7 +62,6 @@ class Frame:
     bearing_heights_m: tuple
     bearing_stiffness_n_per_m: float
     damping_ratio: float
-    damping_reference_hz: float
     strut_mount_offset_m: tuple
     brace_heights_m: tuple
     brace_length_m: float
@@ -69,6 +69,8 @@ class Frame:
     brace_wall_m: float
     cage_centre_m: tuple
     road_height_m: float
+    tire_horizontal_n_per_m: tuple
+    modal_segments: int
 
     @staticmethod
     def tube_area_m2(outer: float, wall: float) -> float:
@@ -91,11 +93,6 @@ class Frame:
     def brace_area_m2(self) -> float:  # a round pipe
         return np.pi / 4 * (self.brace_outer_m**2 - (self.brace_outer_m - 2 * self.brace_wall_m) ** 2)
 
-    @property
-    def stiffness_damping_s(self) -> float:
-        """beta of the damping beta K: ``damping_ratio`` at ``damping_reference_hz``."""
-        return 2 * self.damping_ratio / (2 * np.pi * self.damping_reference_hz)
-
     def with_(self, **changes) -> "Frame":
         from dataclasses import replace
 
@@ -114,7 +111,8 @@ def frame_of() -> Frame:
         steel_density_kg_per_m3=float(v("steel_density_kg_per_m3")[0]),
         bearing_heights_m=tuple(float(x) for x in v("bearing_heights_m")),
         bearing_stiffness_n_per_m=float(v("bearing_stiffness_n_per_m")[0]),
-        damping_ratio=float(v("frame_damping_ratio_at_hz")[0]), damping_reference_hz=float(v("frame_damping_ratio_at_hz")[1]),
+        damping_ratio=float(v("frame_damping_ratio")[0]), tire_horizontal_n_per_m=tuple(float(x) for x in v("tire_horizontal_n_per_m")),
+        modal_segments=int(v("modal_segments")[0]),
         strut_mount_offset_m=tuple(float(x) for x in v("strut_mount_offset_m")),
         brace_heights_m=tuple(float(x) for x in v("brace_heights_m")), brace_length_m=float(v("brace_length_m")[0]),
         brace_outer_m=float(v("brace_outer_m")[0]), brace_wall_m=float(v("brace_wall_m")[0]),
@@ -127,18 +125,20 @@ def _corners(frame: Frame):
     return [(sx * h, sy * h) for sx in (1, -1) for sy in (1, -1)]
 
 
-def _segment_index(frame: Frame, height_m: float) -> int:
-    """The beam body (1 ... N-1) whose span holds ``height_m`` (body j spans (j - 1/2) l to
-    (j + 1/2) l; the last, N - 1, reaches the top)."""
+def _segment_index(frame: Frame, height_m: float, merge_top: bool) -> int:
+    """The beam body (1 ... N) whose span holds ``height_m`` (body j spans (j - 1/2) l to
+    (j + 1/2) l; the last, N, the top half-segment; merged into N - 1 with ``merge_top``)."""
     j = int(np.floor(height_m / frame.segment_m + 0.5))
-    return min(max(j, 1), frame.beam_segments - 1)
+    return min(max(j, 1), frame.beam_segments - (1 if merge_top else 0))
 
 
-def _add_beams(spec: mujoco.MjSpec, frame: Frame, design: str) -> None:
+def _add_beams(spec: mujoco.MjSpec, frame: Frame, design: str, beta_s: float, merge_top: bool) -> None:
+    """The four beams, their bearing blocks and (redesigned) struts; damping ``beta_s`` times each
+    element's stiffness."""
     l, N = frame.segment_m, frame.beam_segments
     EI = frame.steel_modulus_pa * frame.beam_second_moment_m4
     k_hinge = EI / l
-    c_hinge = frame.stiffness_damping_s * k_hinge
+    c_hinge = beta_s * k_hinge
     rho_a = frame.steel_density_kg_per_m3 * frame.beam_area_m2
     half = frame.beam_outer_m / 2
     cage = spec.body("cage")
@@ -147,11 +147,13 @@ def _add_beams(spec: mujoco.MjSpec, frame: Frame, design: str) -> None:
         spec.worldbody.add_geom(name=f"beam{b}_base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[half, half, l / 4],
                                 pos=[x, y, l / 4], rgba=[0.35, 0.35, 0.4, 1], contype=0, conaffinity=0)
         parent, segments = spec.worldbody, {}
-        # Bodies 1 ... N-1, each from its hinge at (j - 1/2) l; the last also carries the beam's
-        # free top half-segment (no hinge there: a hinge on that light stub would be the model's
-        # stiffest freedom, by far, for a part of the beam that carries no bending moment).
-        for j in range(1, N):
-            length = l if j < N - 1 else 1.5 * l
+        # Bodies 1 ... N, each from its hinge at (j - 1/2) l, the last the top half-segment; with
+        # ``merge_top`` (the time-domain model) the top half-segment is rigid with the one below:
+        # a hinge on that light stub is the model's fastest freedom and would need a step of
+        # under 0.25 ms, for a part of the beam that bends little.
+        last = N - 1 if merge_top else N
+        for j in range(1, last + 1):
+            length = l if j < N - 1 or (j == N - 1 and not merge_top) else (1.5 * l if j == N - 1 else l / 2)
             pos = [x, y, l / 2] if j == 1 else [0, 0, l]
             body = parent.add_body(name=f"beam{b}_{j}", pos=pos)
             body.mass = rho_a * length
@@ -171,30 +173,31 @@ def _add_beams(spec: mujoco.MjSpec, frame: Frame, design: str) -> None:
             # spatial tendon from the rail (a site on the beam) to a site on the cage a long way
             # off along that direction, so the cage's travel along the rail and its small
             # rotations change the tendon's length only to second order.
-            j = _segment_index(frame, z)
+            j = _segment_index(frame, z, merge_top)
             segments[j].add_site(name=f"rail{b}_{k}", pos=[0, 0, z - (j - 0.5) * l])
             for d, offset in (("x", [BEARING_LEVER_M, 0, 0]), ("y", [0, BEARING_LEVER_M, 0])):
                 cage.add_site(name=f"block{b}_{k}{d}", pos=[x + offset[0], y + offset[1], z - cz])
                 tendon = spec.add_tendon(name=f"bearing{b}_{k}{d}", stiffness=[frame.bearing_stiffness_n_per_m, 0, 0],
-                                         damping=[frame.stiffness_damping_s * frame.bearing_stiffness_n_per_m, 0, 0],
+                                         damping=[beta_s * frame.bearing_stiffness_n_per_m, 0, 0],
                                          springlength=[BEARING_LEVER_M, BEARING_LEVER_M])
                 tendon.wrap_site(f"rail{b}_{k}")
                 tendon.wrap_site(f"block{b}_{k}{d}")
         if design == "redesigned":
-            _add_braces(spec, frame, b, x, y, segments)
+            _add_braces(spec, frame, b, x, y, segments, beta_s, merge_top)
 
 
-def _add_braces(spec: mujoco.MjSpec, frame: Frame, b: int, x: float, y: float, segments: dict) -> None:
+def _add_braces(spec: mujoco.MjSpec, frame: Frame, b: int, x: float, y: float, segments: dict, beta_s: float,
+                 merge_top: bool) -> None:
     l = frame.segment_m
     k = frame.steel_modulus_pa * frame.brace_area_m2 / frame.brace_length_m
     for h, z in enumerate(frame.brace_heights_m):
-        j = _segment_index(frame, z)
+        j = _segment_index(frame, z, merge_top)
         segments[j].add_site(name=f"brace{b}_{h}", pos=[0, 0, z - (j - 0.5) * l])
         for d, direction in (("x", np.array([np.sign(x), 0.0])), ("y", np.array([0.0, np.sign(y)]))):
             wall = spec.worldbody.add_site(name=f"wall{b}_{h}{d}", pos=[x + frame.brace_length_m * direction[0],
                                                                           y + frame.brace_length_m * direction[1], z])
             del wall
-            tendon = spec.add_tendon(name=f"brace{b}_{h}{d}", stiffness=[k, 0, 0], damping=[frame.stiffness_damping_s * k, 0, 0],
+            tendon = spec.add_tendon(name=f"brace{b}_{h}{d}", stiffness=[k, 0, 0], damping=[beta_s * k, 0, 0],
                                      springlength=[frame.brace_length_m, frame.brace_length_m], rgba=[0.8, 0.5, 0.2, 1])
             tendon.wrap_site(f"brace{b}_{h}")
             tendon.wrap_site(f"wall{b}_{h}{d}")
@@ -208,9 +211,10 @@ def static_deflections_m(car: RigidRingCar) -> dict:
 
 
 def _add_car(spec: mujoco.MjSpec, frame: Frame, car: RigidRingCar) -> None:
-    """The rigid-ring quarter car under the cage: tendons and signs as rigid_ring_quarter_car.xml.
-    The unloaded geometry is set so that the loaded car puts the cage at ``cage_centre_m`` and the
-    wheel centre a tire radius above the road plate (less the sidewall's deflection)."""
+    """The rigid-ring quarter car under the cage: tendons and signs as rigid_ring_quarter_car.xml,
+    plus the tire's horizontal contact stiffness. The unloaded geometry is set so that the loaded
+    car puts the cage at ``cage_centre_m`` and the wheel centre a tire radius above the road
+    plate (the belt, and its contact, then sit the sidewall's deflection higher)."""
     t = car.tire
     static = static_deflections_m(car)
     cage = spec.body("cage")
@@ -235,6 +239,13 @@ def _add_car(spec: mujoco.MjSpec, frame: Frame, car: RigidRingCar) -> None:
     # free length d_res above that.
     contact = frame.road_height_m + static["sidewall"]
     spec.worldbody.add_site(name="road_anchor", pos=[x0, y0, contact - ROAD_ANCHOR_M + static["residual"]])
+    # The tire standing on the plate holds the wheel across and along: two long horizontal
+    # tendons from the contact to the road (only the framed rigs move the cage sideways).
+    for d, (k, direction) in zip("xy", zip(frame.tire_horizontal_n_per_m, ([1.0, 0.0], [0.0, 1.0]))):
+        spec.worldbody.add_site(name=f"road_{d}", pos=[x0 + ROAD_ANCHOR_M * direction[0], y0 + ROAD_ANCHOR_M * direction[1], contact])
+        tendon = spec.add_tendon(name=f"tire_{d}", stiffness=[k, 0, 0], springlength=[ROAD_ANCHOR_M, ROAD_ANCHOR_M])
+        tendon.wrap_site("contact")
+        tendon.wrap_site(f"road_{d}")
     susp = spec.add_tendon(name="suspension", stiffness=[car.suspension_stiffness_n_per_m, 0, 0],
                            damping=[car.suspension_damping_n_s_per_m, 0, 0], springlength=[0, 0])
     susp.wrap_joint("zu", -1.0)
@@ -254,6 +265,15 @@ def _add_car(spec: mujoco.MjSpec, frame: Frame, car: RigidRingCar) -> None:
         spec.add_sensor(name=name, type=kind, objtype=obj, objname=target)
 
 
+@cache
+def frame_damping_s(design: str, frame: Frame) -> float:
+    """beta of the frame's stiffness-proportional damping: ``frame.damping_ratio`` at the first mode
+    of the frame of ``design`` at this discretisation (each frame damped alike in its first mode;
+    higher modes more, as stiffness-proportional damping goes)."""
+    first = modes(_build(design, None, frame, with_car=False, beta_s=0.0, merge_top=True))[0]
+    return 2 * frame.damping_ratio / (2 * np.pi * first[first > 0.5][0])
+
+
 def build_rig(design: str, car: RigidRingCar | None = None, *, frame: Frame | None = None,
               with_car: bool = True) -> mujoco.MjModel:
     """The rig of ``design`` (`DESIGNS`) with ``car`` (default the seed's) in it; ``with_car=False``
@@ -261,17 +281,23 @@ def build_rig(design: str, car: RigidRingCar | None = None, *, frame: Frame | No
     if design not in DESIGNS:
         raise ConfigError(f"unknown rig design {design!r}; choose from {', '.join(DESIGNS)}")
     frame = frame or frame_of()
+    return _build(design, car or original_car(), frame, with_car=with_car,
+                  beta_s=0.0 if design == "ideal" else frame_damping_s(design, frame), merge_top=True)
+
+
+def _build(design: str, car: RigidRingCar | None, frame: Frame, *, with_car: bool, beta_s: float,
+           merge_top: bool) -> mujoco.MjModel:
     car = car or original_car()
     spec = load_spec(MJCF)
     cage = spec.body("cage")
+    cage.inertia = [x * car.sprung_mass_kg / cage.mass for x in cage.inertia]  # the file's box, rescaled
     cage.mass = car.sprung_mass_kg
-    cage.inertia = [x * car.sprung_mass_kg / 300.0 for x in cage.inertia]
     cage.pos = list(frame.cage_centre_m)
     if design == "ideal":
         spec.delete(spec.joint("cage"))
         cage.add_joint(name="cage_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
     else:
-        _add_beams(spec, frame, design)
+        _add_beams(spec, frame, design, beta_s, merge_top)
     if with_car:
         _add_car(spec, frame, car)
     else:
@@ -280,10 +306,11 @@ def build_rig(design: str, car: RigidRingCar | None = None, *, frame: Frame | No
     return spec.compile()
 
 
-def settled_qpos(model: mujoco.MjModel, car: RigidRingCar | None = None, *, seconds: float = 4.0,
-                 tolerance_m_per_s: float = 1e-9) -> np.ndarray:
+def settled_qpos(model: mujoco.MjModel, car: RigidRingCar | None = None, *, seconds: float = 6.0,
+                 tolerance: float = 1e-6) -> np.ndarray:
     """The static equilibrium: each spring of the car set to its static deflection, then the whole
-    rig (the beams bent by the offset strut's moment) settled in a heavily damped copy."""
+    rig (the beams bent by the offset strut's moment) settled in a heavily damped copy until every
+    speed is below ``tolerance`` (m/s or rad/s). Raises `SettleError` otherwise."""
     car = car or original_car()
     work = model.__copy__()
     # Implicit in the added damping (stable however heavy), at the model's own step.
@@ -293,10 +320,12 @@ def settled_qpos(model: mujoco.MjModel, car: RigidRingCar | None = None, *, seco
     static = static_deflections_m(car)
     for name, value in (("zu", static["suspension"]), ("zb", static["sidewall"])):
         data.qpos[work.jnt_qposadr[work.joint(name).id]] = value
-    for _ in range(int(seconds / work.opt.timestep)):
-        mujoco.mj_step(work, data)
-    if np.max(np.abs(data.qvel)) > tolerance_m_per_s * 1e3:
-        raise SettleError(f"the rig did not settle in {seconds} s (largest speed {np.max(np.abs(data.qvel)):.3g})")
+    mujoco.mj_step(work, data, nstep=int(seconds / work.opt.timestep))
+    speed = np.max(np.abs(data.qvel))
+    if not np.isfinite(speed) or data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+        raise SettleError("the rig diverged while settling: check its step and stiffnesses")
+    if speed > tolerance:
+        raise SettleError(f"the rig did not settle in {seconds} s (largest speed {speed:.3g}, tolerance {tolerance:g})")
     return data.qpos.copy()
 
 
@@ -369,8 +398,15 @@ def linearised_receptance(model: mujoco.MjModel, qpos: np.ndarray, frequency_hz,
     return x @ jac[2]
 
 
-def frame_modes_hz(design: str, *, frame: Frame | None = None, f_max: float = 100.0) -> list[float]:
+def frame_modes_hz(design: str, *, frame: Frame | None = None, f_max: float = 100.0, segments: int | None = None,
+                   as_simulated: bool = False) -> list[float]:
     """The frame's modes (beams and cage, no car, weightless) below ``f_max``, without the cage's
-    free vertical travel (0 Hz)."""
-    f, _ = modes(build_rig(design, frame=frame, with_car=False))
+    free vertical travel (0 Hz). The beams in ``segments`` segments, every hinge (default the
+    file's ``modal_segments``, fine enough that the modes have converged); ``as_simulated``: the
+    time-domain model's beams instead (``beam_segments``, the top half-segment rigid), whose
+    braced modes come out a few % stiff."""
+    frame = frame or frame_of()
+    if not as_simulated:
+        frame = frame.with_(beam_segments=segments or frame.modal_segments)
+    f, _ = modes(_build(design, None, frame, with_car=False, beta_s=0.0, merge_top=as_simulated))
     return [float(x) for x in f if 0.5 < x < f_max]

@@ -8,16 +8,22 @@ belt) and the residual stiffness (belt to road) are compression-only hardening s
 at a static load ``W``, is ``sqrt(k0^2 + 2 k1 W)``.
 
 * The residual law is fixed by two of the seed's numbers: a mean of 2.2e5 N/m in the loaded car
-  (Table 3) and 6.2 % less in the tire tested alone (Fig 49), under the loads each carries. Table 3's
+  (Table 3), 6.2 % above the tire tested alone's (Fig 49), under the loads each carries. Table 3's
   ±10 % mass rows are then predictions of the law, not inputs.
-* The sidewall's tangents in the two states and the residual damping are fixed by the tire alone
-  peaking at 13.7 Hz (Fig 47), the loaded tire at 14.4 Hz (Fig 52) and the loaded tire's damping
-  ratio of about 1 % (Fig 52).
+* The sidewall's tangent alone is fixed by the tire alone peaking at 13.7 Hz (Fig 47), a residual
+  damping by the loaded tire's damping ratio of about 1 % (Fig 52). Its tangent in the car cannot
+  meet the loaded tire's 14.4 Hz (Fig 52), the car's wheel hop at 11.1 Hz and its belt mode near
+  68 Hz (Fig 46) together: the residual's 6.2 % alone lifts the loaded tire only part of the way,
+  and a sidewall stiff enough for the rest lifts the belt far above 68 Hz. The fit takes the
+  least-squares compromise, in log frequency, among the three (the rigid-ring study reports each
+  against the seed, and where a sidewall tuned for 14.4 Hz would put the other two).
 
-Table 2's 170 kN/m does not survive this: a 170 kN/m sidewall in series with a 2.07e5 N/m residual
-cannot carry 17.5 kg above 11.8 Hz, so 13.7 Hz needs a stiffer sidewall (about 8.4e5 N/m); the
-series stiffness of that tire, about 166 kN/m, is Table 2's number, the tire spring of the seed's
-"simple model" column. `TABLE2_TIRE_STIFFNESS_N_PER_M` keeps it for that comparison.
+Table 2's 170 kN/m is not the sidewall here: 17.5 kg on a 170 kN/m sidewall in series with the
+residual cannot reach 13.7 Hz (tests/test_rigid_ring.py shows it), so the tire needs a much stiffer
+sidewall, whose series stiffness with the residual comes close to 170 kN/m: the tire spring of the
+seed's "simple model" column. The 3-DOF tire of §5.1.1 (14.09 and 71.17 Hz, the same masses) reads
+the same way: it solves to a residual near Table 3's 2.2e5 N/m on a sidewall some four times
+Table 2's (the test checks that too).
 """
 
 from __future__ import annotations
@@ -36,12 +42,10 @@ from ..model.spec_tools import load_spec
 
 __all__ = [
     "GRAVITY_M_PER_S2", "HardeningSpring", "RigidRingTire", "RigidRingCar", "SEED_TIRE_TARGETS",
-    "identify_tire", "original_car", "car_variants", "tire_peak_hz", "tire_modal_damping", "tendon_tangent_n_per_m", "residual_swing", "build_model", "static_state", "CONFIGURATIONS",
-    "TABLE2_TIRE_STIFFNESS_N_PER_M",
+    "identify_tire", "car_peaks_hz", "original_car", "car_variants", "tire_peak_hz", "tire_modal_damping", "tendon_tangent_n_per_m", "residual_swing", "build_model", "static_state", "CONFIGURATIONS",
 ]
 
 GRAVITY_M_PER_S2 = 9.81
-TABLE2_TIRE_STIFFNESS_N_PER_M = 170e3
 MJCF = "full_scale/rigid_ring_quarter_car.xml"
 
 #: The seed's numbers the tire law is identified from (REFERENCE.md §6).
@@ -49,9 +53,13 @@ SEED_TIRE_TARGETS = {
     "residual_car_mean_n_per_m": 2.2e5,       # Table 3, original car
     "residual_car_over_tire_alone": 1.062,    # Fig 49: the car's mean 6.2 % above the tire alone's
     "tire_alone_peak_hz": 13.7,               # Fig 47
-    "loaded_tire_peak_hz": 14.4,              # Fig 52
     "loaded_tire_damping_ratio": 0.01,        # Fig 52, circle fit
+    "loaded_tire_peak_hz": 14.4,              # Fig 52 } the sidewall's tangent in the car: the
+    "car_wheel_hop_hz": 11.1,                 # Fig 46 } best compromise among these three, which
+    "car_belt_hz": 68.0,                      # Fig 46 } no one tangent meets together
 }
+#: Weight of the targets met exactly against the compromise ones in the least-squares fit.
+EXACT_WEIGHT = 1e3
 
 
 @dataclass(frozen=True)
@@ -122,6 +130,8 @@ class RigidRingCar:
     # ----------------------------------------------------------------- static loads
     def loads_n(self, configuration: str) -> tuple[float, float]:
         """(sidewall, residual) static loads in ``configuration`` ("car" or "tire_alone")."""
+        if configuration not in ("car", "tire_alone"):
+            raise ConfigError(f"the tire carries a static load only in 'car' or 'tire_alone'; got {configuration!r}")
         t, g = self.tire, GRAVITY_M_PER_S2
         above = self.sprung_mass_kg + self.unsprung_mass_kg if configuration == "car" else t.tire_share_kg
         return above * g, (above + t.belt_mass_kg) * g
@@ -171,8 +181,36 @@ def tire_modal_damping(qc: QuarterCar) -> tuple[float, float]:
 
 
 @cache
+def _peak_hz(y, lo: float, hi: float, grid: int = 600) -> float:
+    """The highest local maximum of ``|y(f)|`` in (lo, hi): a log grid, then a bounded search
+    around it (``y`` maps an array of frequencies to complex values). A band with no maximum
+    inside it is an error, not its edge."""
+    from fbs.peaks import find_peaks
+
+    f = np.geomspace(lo, hi, grid)
+    peaks = find_peaks(f, y(f), min_prominence_db=1e-4)
+    inside = [p for p in peaks if lo < p.frequency_hz < hi]
+    if not inside:
+        raise ConfigError(f"no receptance peak between {lo} and {hi} Hz")
+    k = int(np.argmin(np.abs(f - max(inside, key=lambda p: p.magnitude_db).frequency_hz)))
+    a, b = f[max(k - 1, 0)], f[min(k + 1, grid - 1)]
+    fit = minimize_scalar(lambda x: -abs(y(np.array([x]))[0]), bounds=(a, b), method="bounded", options={"xatol": 1e-7})
+    return float(fit.x)
+
+
+def car_peaks_hz(qc: QuarterCar) -> tuple[float, float]:
+    """(wheel hop, belt) peaks of the car's unsprung-mass receptance: its highest peaks in 5-25 Hz
+    and in 40-150 Hz."""
+    y = lambda f: qc.assembled(f).response("hub:z", "hub:z")  # noqa: E731
+    return _peak_hz(y, 5.0, 25.0), _peak_hz(y, 40.0, 150.0)
+
+
+@cache
 def identify_tire(targets: tuple[tuple[str, float], ...] = tuple(SEED_TIRE_TARGETS.items())) -> RigidRingTire:
-    """The tire law reproducing ``targets`` (by default the seed's, `SEED_TIRE_TARGETS`)."""
+    """The tire law for ``targets`` (by default the seed's, `SEED_TIRE_TARGETS`): the residual law
+    exactly; the tire alone's peak and the loaded tire's damping exactly; the sidewall's tangent
+    in the car as the best compromise, in log frequency, among the loaded tire's peak, the car's
+    wheel hop and its belt mode."""
     t = dict(targets)
     base = RigidRingCar(RigidRingTire(HardeningSpring(1.0, 0.0), HardeningSpring(1.0, 0.0)))
     w_side_car, w_res_car = base.loads_n("car")
@@ -180,27 +218,29 @@ def identify_tire(targets: tuple[tuple[str, float], ...] = tuple(SEED_TIRE_TARGE
     k_res_car = t["residual_car_mean_n_per_m"]
     residual = HardeningSpring.through((w_res_alone, k_res_car / t["residual_car_over_tire_alone"]), (w_res_car, k_res_car))
     k_res_alone = residual.tangent_at_load_n_per_m(w_res_alone)
+    d = base.tire
 
-    defaults = base.tire
-
-    def tire_state(k_side, k_res, c_res) -> QuarterCar:  # only its tire() is used
+    def state(k_side, k_res, c_res) -> QuarterCar:
         return QuarterCar(
-            sprung_mass_kg=base.sprung_mass_kg, unsprung_mass_kg=base.unsprung_mass_kg, suspension_stiffness_n_per_m=0.0,
-            suspension_damping_n_s_per_m=0.0, tire_stiffness_n_per_m=k_side,
-            tire_damping_n_s_per_m=defaults.sidewall_damping_n_s_per_m, belt_mass_kg=defaults.belt_mass_kg,
+            sprung_mass_kg=base.sprung_mass_kg, unsprung_mass_kg=base.unsprung_mass_kg,
+            suspension_stiffness_n_per_m=base.suspension_stiffness_n_per_m,
+            suspension_damping_n_s_per_m=base.suspension_damping_n_s_per_m, tire_stiffness_n_per_m=k_side,
+            tire_damping_n_s_per_m=d.sidewall_damping_n_s_per_m, belt_mass_kg=d.belt_mass_kg,
             residual_stiffness_n_per_m=k_res, residual_damping_n_s_per_m=c_res,
-            tire_mass_fraction=defaults.tire_share_kg / base.unsprung_mass_kg)
+            tire_mass_fraction=d.tire_share_kg / base.unsprung_mass_kg)
 
     def residuals(x):
         k_alone, k_car, c_res = np.exp(x[0]), np.exp(x[1]), x[2]
-        alone, loaded = tire_state(k_alone, k_res_alone, c_res), tire_state(k_car, k_res_car, c_res)
-        return [np.log(tire_peak_hz(alone) / t["tire_alone_peak_hz"]),
+        alone, loaded = state(k_alone, k_res_alone, c_res), state(k_car, k_res_car, c_res)
+        hop, belt = car_peaks_hz(loaded)
+        return [EXACT_WEIGHT * np.log(tire_peak_hz(alone) / t["tire_alone_peak_hz"]),
+                EXACT_WEIGHT * (tire_modal_damping(loaded)[1] - t["loaded_tire_damping_ratio"]),
                 np.log(tire_peak_hz(loaded) / t["loaded_tire_peak_hz"]),
-                10.0 * (tire_modal_damping(loaded)[1] - t["loaded_tire_damping_ratio"])]
+                np.log(hop / t["car_wheel_hop_hz"]), np.log(belt / t["car_belt_hz"])]
 
-    fit = least_squares(residuals, [np.log(8e5), np.log(1.2e6), 30.0], x_scale=[0.1, 0.1, 10.0], xtol=1e-12, ftol=1e-12)
-    if np.max(np.abs(fit.fun)) > 1e-6:
-        raise ConfigError(f"the tire law cannot reproduce the targets {t}: residuals {fit.fun}")
+    fit = least_squares(residuals, [np.log(8e5), np.log(9e5), 40.0], x_scale=[0.1, 0.1, 10.0], xtol=1e-12, ftol=1e-12)
+    if np.max(np.abs(fit.fun[:2])) > 1e-6 * EXACT_WEIGHT:
+        raise ConfigError(f"the tire law cannot reproduce the tire alone's peak and the damping {t}: residuals {fit.fun[:2]}")
     k_alone, k_car, c_res = float(np.exp(fit.x[0])), float(np.exp(fit.x[1])), float(fit.x[2])
     sidewall = HardeningSpring.through((w_side_alone, k_alone), (w_side_car, k_car))
     return RigidRingTire(sidewall, residual, residual_damping_n_s_per_m=c_res)

@@ -20,6 +20,7 @@ import fbs
 
 from ..errors import DivergenceError, ExcitationError, InvalidTestError
 from ..measure.estimation import coherence, h1, spectra
+from ..measure.excitation import Sweep
 from ..measure.readout import Progress
 
 __all__ = ["log_sweep", "band_limited_noise", "TimeRecord", "run_force_test", "receptance", "zoh_response"]
@@ -37,14 +38,12 @@ def _check_band(f_min: float, f_max: float, timestep_s: float) -> None:
 
 def log_sweep(f_min: float, f_max: float, duration_s: float, amplitude_n: float, timestep_s: float,
               *, tail_s: float = 10.0) -> np.ndarray:
-    """Force per step: an exponential sine sweep from ``f_min`` to ``f_max`` over ``duration_s``
-    (starting at zero force, with equal time per octave), then ``tail_s`` of zero force so the
-    response rings down inside the record."""
+    """Force per step: the rig's exponential sine sweep (`rig.measure.excitation.Sweep`, equal time
+    per octave, starting at zero force) from ``f_min`` to ``f_max`` over ``duration_s``, then
+    ``tail_s`` of zero force so the response rings down inside the record."""
     _check_band(f_min, f_max, timestep_s)
-    t = np.arange(int(round(duration_s / timestep_s))) * timestep_s
-    rate = np.log(f_max / f_min) / duration_s
-    phase = 2 * np.pi * f_min * np.expm1(rate * t) / rate
-    return np.concatenate([amplitude_n * np.sin(phase), np.zeros(int(round(tail_s / timestep_s)))])
+    sweep = Sweep(f_min, f_max, duration_s, amplitude_n, kind="log").signal(timestep_s)
+    return np.concatenate([sweep, np.zeros(int(round(tail_s / timestep_s)))])
 
 
 def band_limited_noise(f_min: float, f_max: float, duration_s: float, rms_n: float, timestep_s: float,

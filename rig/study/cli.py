@@ -67,14 +67,21 @@ def finish_study(out_dir: Path, title: str, rows: Iterable[Sequence], *, notes: 
 
 def run_study(main, argv=None) -> int:
     """Run a study's ``main`` as a command: Ctrl-C or SIGTERM (a batch system's stop) ends it
-    with one line, exit 130, instead of a traceback."""
+    with one line, exit 130, and an error of the rig or of `fbs` (an invalid test, a peak too
+    narrow for the frequency step, ...) with one line naming it, exit 2, instead of a traceback."""
     import sys
 
+    import fbs
+
+    from ..errors import RigError
     from ..interrupts import restore, terminate_as_interrupt
 
     previous = terminate_as_interrupt()
     try:
         return main() if argv is None else main(argv)
+    except (RigError, fbs.FBSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted: the study did not finish; what is in its output folder is from an earlier run, or only partly "
               "from this one (each file is written whole); run it again", file=sys.stderr)

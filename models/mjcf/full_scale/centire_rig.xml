@@ -4,34 +4,42 @@
      members), the bearing blocks on their rails, the quarter car and, for the redesign, the
      stiffening struts. Units: m, kg, N. Inches converted exactly (1 in = 0.0254 m).
 
-     Chosen where the seed is silent (the frame modes are what must match §4.1):
-     * beam section: 5 x 5 in square tube with the seed's 3/8 in wall (HSS 5x5x3/8): of the
-       standard sizes with that wall, the one whose sway with the loaded cage lands in the seed's
-       10-15 Hz (3, 4, 5 and 6 in sway at about 5.4, 8.2, 11.0 and 13.9 Hz; 6 in is the other
-       candidate, 5 in the lighter; tests/test_centire_rig.py checks the chosen one). The section
-       is idealised with sharp corners and the nominal wall; a real tube's rounded corners make
-       it a few % lighter and less stiff, which moves the sway by about 1 %;
+     Chosen where the seed is silent (the frame modes are what must match §4.1; the study,
+     experiments/seed/full_scale_rig.py, reports them and tests/test_centire_rig.py holds them):
+     * beam section: 5 x 5 in square tube with the seed's 3/8 in wall (HSS 5x5x3/8), the lighter
+       of the two standard sizes with that wall whose sway with the loaded cage lands in the
+       seed's 10-15 Hz (a 4 in tube sways below 10 Hz, a 6 in one still inside the band). The
+       section is idealised with sharp corners and the nominal wall; a real tube's rounded
+       corners make it lighter and less stiff in about the same proportion;
      * the beams stand on the corners of a 1.0 m square (the cage fits between them), clamped to
        the floor (the welded baseplate and its four 5/8 in bolts taken as rigid);
-     * the beams as six segments of 20 in (the bearing heights fall on segment midpoints);
+     * the beams in the time-domain model: six segments of 20 in (the bearing and strut heights
+       fall on segment midpoints), the top half-segment rigid with the one below (a hinge there
+       would need a step under 0.25 ms); the frame's modes are computed with 24 segments and
+       every hinge (`modal_segments`, converged to a few tenths of a %), where the six-segment
+       model's braced modes come out a few % stiff;
      * the cage rides on two bearing blocks per rail, at 1.524 m and 2.54 m (5 ft and 100 in),
        each 2e8 N/m across the rail (a size-25 profile rail block is of that order) and free
        along it (frictionless: the study is about the structure);
      * the strut's top mount sits 0.10 m behind the cage's centre of mass (the weights on the
-       platform are not centred over it): the offset through which the frame's pitching sway
-       reaches the vertical wheel force;
+       platform are not centred over it): the asymmetry through which the frame's pitching sway
+       reaches the vertical wheel force (the study also reports 0 to 0.4 m);
      * redesign: horizontal steel struts from each beam to the walls at the upper bearing's
        height and at the top, in both directions (Fig 17's members to the adjacent walls), 1.2 m
-       long, of 1 in Schedule 40 pipe (OD 1.315 in, wall 0.133 in): the size that puts the first
-       frame mode just above 70 Hz (§4.1.2); 3/4 in pipe leaves it near 68 Hz, 1.5 in lifts it
-       near 80 Hz, and struts at one height only stay below 70 Hz;
-     * frame damping: stiffness-proportional, 1 % of critical at 12 Hz (bolted steel). -->
+       long, of 1.25 in Schedule 40 pipe (OD 1.660 in, wall 0.140 in): the size that puts the
+       first frame mode just above 70 Hz (§4.1.2; 1 in pipe leaves it at about 70). The walls are
+       taken as rigid and the struts as axial springs (their own bending is not modelled);
+     * frame damping: stiffness-proportional, 1 % of critical in the frame's first mode (bolted
+       steel), so higher modes are damped more;
+     * the tire on the road plate holds the wheel sideways: longitudinal and lateral contact
+       stiffness 2.5e5 and 1.5e5 N/m (chosen, of the order of a passenger tire's; the seed's
+       vertical-only rigid ring has none), as long horizontal tendons to the road. -->
 <mujoco model="centire_rig">
   <compiler angle="radian"/>
-  <!-- RK4 at 0.4 ms: the stiffest freedoms (the beams' segment chains, the bearing blocks, near
-       880 Hz) have omega dt = 2.2 and stiffness-proportional damping of about 70 %, inside RK4's
-       stability region; no numerical damping on the 1 %-damped tire (as
-       rigid_ring_quarter_car.xml). -->
+  <!-- RK4 at 0.4 ms: the stiffest freedoms (the beams' segment chains and the bearing blocks,
+       near 900 Hz) stay inside RK4's stability region with their stiffness-proportional damping
+       (a divergence stops the test with a message); no numerical damping on the 1 %-damped tire
+       (as rigid_ring_quarter_car.xml). -->
   <option timestep="0.0004" integrator="RK4" gravity="0 0 -9.81"/>
   <custom>
     <numeric name="beam_height_m" data="3.048"/>
@@ -43,12 +51,14 @@
     <numeric name="steel_density_kg_per_m3" data="7850"/>
     <numeric name="bearing_heights_m" data="1.524 2.54"/>
     <numeric name="bearing_stiffness_n_per_m" data="2e8"/>
-    <numeric name="frame_damping_ratio_at_hz" data="0.01 12"/>
+    <numeric name="frame_damping_ratio" data="0.01"/>
+    <numeric name="modal_segments" data="24"/>
+    <numeric name="tire_horizontal_n_per_m" data="2.5e5 1.5e5"/>
     <numeric name="strut_mount_offset_m" data="-0.10 0 0"/>
     <numeric name="brace_heights_m" data="2.54 3.048"/>
     <numeric name="brace_length_m" data="1.2"/>
-    <numeric name="brace_outer_m" data="0.033401"/>
-    <numeric name="brace_wall_m" data="0.0033782"/>
+    <numeric name="brace_outer_m" data="0.042164"/>
+    <numeric name="brace_wall_m" data="0.003556"/>
     <numeric name="cage_centre_m" data="0 0 2.032"/>
     <numeric name="road_height_m" data="0.60"/>
   </custom>

@@ -12,13 +12,9 @@
 <mujoco model="rigid_ring_quarter_car">
   <compiler angle="radian"/>
   <!-- RK4 at 0.5 ms: no numerical damping on the 1 %-damped tire mode (implicit Euler would add
-       zeta ~ omega dt / 2 = 2 % at 14 Hz), and the belt mode near 80 Hz is resolved with
-       omega dt = 0.25. -->
+       zeta ~ omega dt / 2 = 2 % at 14 Hz), and the belt mode near 70 Hz is resolved with
+       omega dt = 0.22. -->
   <option timestep="0.0005" integrator="RK4" gravity="0 0 -9.81"/>
-  <custom>
-    <numeric name="table2_sidewall_damping_n_s_per_m" data="392"/>
-    <numeric name="tire_share_of_unsprung_kg" data="17.5"/>
-  </custom>
   <worldbody>
     <geom name="road" type="plane" size="1 1 0.01" rgba="0.4 0.4 0.4 1"/>
     <body name="sprung" pos="0 0 0.9">
