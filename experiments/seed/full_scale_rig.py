@@ -150,6 +150,19 @@ def figures(out, m: dict, frfs: dict, summary: dict) -> None:
                  Curve(f, y(frfs["tire_redesigned"]), "redesigned", ":")],
                 title="Tire decoupled with the analytic suspension known", ylabel="receptance (m/N)", marks=marks)
     plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 3.6))
+    ref = np.abs(y(frfs["car_ideal"])).max()
+    for rig, style in (("as_built", "-"), ("redesigned", "--")):
+        ax.semilogy(f, np.abs(y(frfs[f"car_{rig}"]) - y(frfs["car_ideal"])) / ref, style, label=rig.replace("_", " "))
+    for f_hz, label in marks:
+        ax.axvline(f_hz, color="0.4", ls=":", label=label)
+    ax.set_xscale("log")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("|car in rig - on rigid ground| / peak")
+    ax.set_title("How much of the frame the car's FRF carries")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    save_figure(fig, out / "car_difference_to_rigid_ground.png")
     fig, ax = plt.subplots(figsize=(7.0, 3.2))
     for row, design in enumerate(("as_built", "redesigned")):
         modes = summary["frame_modes_hz"][design]
