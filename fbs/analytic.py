@@ -128,12 +128,16 @@ class QuarterCar:
         """Receptance of the whole quarter car on its DOFs (``sprung:z``, ``hub:z``[, ``belt:z``])."""
         return mck_receptance(frequency_hz, *self.assembled_matrices())
 
-    def tire(self, frequency_hz) -> FRF:
-        """Subsystem A: the tire's share of the unsprung mass on the tire (and belt) to ground."""
+    def tire_matrices(self):
+        """``(M, C, K, labels)`` of subsystem A (`tire`)."""
         masses = {HUB: self.tire_mass_fraction * self.unsprung_mass_kg}
         if self.has_belt:
             masses[BELT] = self.belt_mass_kg
-        return mck_receptance(frequency_hz, *lumped_matrices(masses, self._tire_links()))
+        return lumped_matrices(masses, self._tire_links())
+
+    def tire(self, frequency_hz) -> FRF:
+        """Subsystem A: the tire's share of the unsprung mass on the tire (and belt) to ground."""
+        return mck_receptance(frequency_hz, *self.tire_matrices())
 
     def suspension(self, frequency_hz) -> FRF:
         """Subsystem B: sprung mass and the suspension's share of the unsprung mass, free in z."""

@@ -19,6 +19,7 @@ Writes summary.json, report.md, frfs.h5 and PNG figures to DIR (default results/
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -61,13 +62,20 @@ def measure(args, car: rr.RigidRingCar) -> dict:
     if any(models[rig].opt.timestep != dt for rig in RIGS):
         raise SystemExit("the rigs' MJCF steps differ; every rig must run the same force record")
 
+    cancel = threading.Event()
+
     def run(rig):
-        record = run_force_test(models[rig], rest[rig], level * unit, label=f"car in the {rig.replace('_', ' ')} rig")
+        record = run_force_test(models[rig], rest[rig], level * unit, label=f"car in the {rig.replace('_', ' ')} rig",
+                                cancel=cancel)
         hub_z = record["hub"][:, 2]
         return receptance(record, hub_z, f_min=F_MIN, f_max=F_MAX, segment_s=args.segment)
 
     with ThreadPoolExecutor(max_workers=2) as pool:
-        done = dict(zip(RIGS, pool.map(run, RIGS)))
+        try:
+            done = dict(zip(RIGS, pool.map(run, RIGS)))
+        except BaseException:  # Ctrl-C or SIGTERM: stop the other tests at their next chunk, not at their end
+            cancel.set()
+            raise
     f = done["ideal"][0].frequency_hz
     return {"frf": {r: d[0] for r, d in done.items()}, "coherence": {r: d[1] for r, d in done.items()},
             "linear": {r: centire.linearised_receptance(models[r], rest[r], f) for r in RIGS},

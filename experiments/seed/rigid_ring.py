@@ -21,8 +21,10 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
+from scipy.optimize import brentq
 
 import fbs
 from fbs.modal import circle_fit
@@ -157,10 +159,6 @@ def evaluate(m: dict) -> tuple[dict, dict]:
 def fourteen_four_alternative(car: rr.RigidRingCar) -> dict:
     """The trade-off the law's compromise makes: the sidewall tangent in the car that would put
     the loaded tire at the seed's 14.4 Hz, and where that puts the car's wheel hop and belt."""
-    from dataclasses import replace
-
-    from scipy.optimize import brentq
-
     lin = car.linearised("car")
     with_k = lambda k: replace(lin, tire_stiffness_n_per_m=k)  # noqa: E731
     k = brentq(lambda k: rr.tire_peak_hz(with_k(k)) - SEED["loaded_tire_peak_hz"], car.tangents_n_per_m("tire_alone")[0], 1e7)

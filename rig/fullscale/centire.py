@@ -22,7 +22,7 @@ dimension, and says why each was chosen).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
 import mujoco
@@ -94,8 +94,6 @@ class Frame:
         return np.pi / 4 * (self.brace_outer_m**2 - (self.brace_outer_m - 2 * self.brace_wall_m) ** 2)
 
     def with_(self, **changes) -> "Frame":
-        from dataclasses import replace
-
         return replace(self, **changes)
 
 
@@ -337,20 +335,9 @@ def modes(model: mujoco.MjModel, qpos: np.ndarray | None = None) -> tuple[np.nda
     if qpos is not None:
         data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
-    nv = model.nv
-    M = np.zeros((nv, nv))
+    M = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, M)
-    K = np.zeros((nv, nv))
-    work = mujoco.MjData(model)
-    eps = 1e-7
-    for j in range(nv):
-        for sign in (1.0, -1.0):
-            work.qpos[:] = data.qpos
-            dq = np.zeros(nv)
-            dq[j] = sign * eps
-            mujoco.mj_integratePos(model, work.qpos, dq, 1.0)
-            mujoco.mj_forward(model, work)
-            K[:, j] -= sign * (work.qfrc_passive - work.qfrc_bias) / (2 * eps)
+    K = _jacobians(model, data.qpos, "qpos", 1e-7)
     w2, X = scipy.linalg.eigh(0.5 * (K + K.T), M)
     return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), X
 

@@ -168,10 +168,7 @@ def tire_peak_hz(qc: QuarterCar, lo: float = 8.0, hi: float = 25.0) -> float:
 
 def tire_modal_damping(qc: QuarterCar) -> tuple[float, float]:
     """(natural frequency Hz, damping ratio) of the tire subsystem's lower mode (grounded, hub free)."""
-    from fbs.analytic import lumped_matrices
-
-    masses = {"hub:z": qc.tire_mass_fraction * qc.unsprung_mass_kg, "belt:z": qc.belt_mass_kg}
-    M, C, K, _ = lumped_matrices(masses, qc._tire_links())
+    M, C, K, _ = qc.tire_matrices()
     n = M.shape[0]
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     ev = np.linalg.eigvals(A)

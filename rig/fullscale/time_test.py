@@ -10,6 +10,7 @@ stops with a message naming the invalid test if the tire leaves the road or the 
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import mujoco
@@ -20,7 +21,7 @@ import fbs
 
 from ..errors import DivergenceError, ExcitationError, InvalidTestError
 from ..measure.estimation import coherence, h1, spectra
-from ..measure.excitation import Sweep
+from ..measure.excitation import Sweep, check_resolvable
 from ..measure.readout import Progress
 
 __all__ = ["log_sweep", "band_limited_noise", "TimeRecord", "run_force_test", "receptance", "zoh_response"]
@@ -32,8 +33,7 @@ CHUNK_S = 20.0
 def _check_band(f_min: float, f_max: float, timestep_s: float) -> None:
     if not 0 < f_min < f_max:
         raise ExcitationError(f"the band needs 0 < f_min < f_max; got {f_min} to {f_max} Hz")
-    if f_max > 0.1 / timestep_s:
-        raise ExcitationError(f"f_max {f_max} Hz is above a tenth of the step rate {1 / timestep_s:.0f} Hz")
+    check_resolvable(f_max, timestep_s)
 
 
 def log_sweep(f_min: float, f_max: float, duration_s: float, amplitude_n: float, timestep_s: float,
@@ -41,7 +41,6 @@ def log_sweep(f_min: float, f_max: float, duration_s: float, amplitude_n: float,
     """Force per step: the rig's exponential sine sweep (`rig.measure.excitation.Sweep`, equal time
     per octave, starting at zero force) from ``f_min`` to ``f_max`` over ``duration_s``, then
     ``tail_s`` of zero force so the response rings down inside the record."""
-    _check_band(f_min, f_max, timestep_s)
     sweep = Sweep(f_min, f_max, duration_s, amplitude_n, kind="log").signal(timestep_s)
     return np.concatenate([sweep, np.zeros(int(round(tail_s / timestep_s)))])
 
@@ -84,11 +83,12 @@ class TimeRecord:
 
 
 def run_force_test(model: mujoco.MjModel, qpos0: np.ndarray, force_n: np.ndarray, *, label: str,
-                   progress: bool = True) -> TimeRecord:
+                   progress: bool = True, cancel: threading.Event | None = None) -> TimeRecord:
     """Apply ``force_n`` (per step) at the unsprung mass from rest at ``qpos0``; the record of
     every sensor. Raises `InvalidTestError` if the tire leaves the road (the residual tendon
     longer than its free length) or the sidewall goes slack, `DivergenceError` on a non-finite
-    state."""
+    state, and `KeyboardInterrupt` between chunks once ``cancel`` is set (a test on a worker
+    thread, stopped when the main thread is interrupted)."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
     mujoco.mj_forward(model, data)
@@ -102,6 +102,8 @@ def run_force_test(model: mujoco.MjModel, qpos0: np.ndarray, force_n: np.ndarray
     bar = Progress(label, int(np.ceil(n / chunk)), "chunks", enabled=progress)
     try:
         for k, start in enumerate(range(0, n, chunk)):
+            if cancel is not None and cancel.is_set():
+                raise KeyboardInterrupt(f"{label}: cancelled")
             control = force_n[start:start + chunk, None]
             states, sensors = mujoco.rollout.rollout(model, data, state, control[None])
             states, sensors = states[0], sensors[0]
