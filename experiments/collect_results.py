@@ -48,6 +48,7 @@ KINDS = {
         "hub_resonator",
         "tire_stiffer_in_car",
         "dissipation",
+        "arm_stiffness",
     ),
     "design": ("tire_design_study",),
 }

@@ -27,9 +27,11 @@ from .model.tangent import tangent_matrix
 
 __all__ = [
     "PARTS",
+    "SIDES",
     "ModeEnergy",
     "LineBudget",
     "element_matrices",
+    "free_modes",
     "mode_energies",
     "line_budgets",
     "part_of",
@@ -55,6 +57,25 @@ PARTS: dict[str, tuple[str, ...]] = {
     "wire": ("wire",),
     "shaker": ("shaker/",),
     "spring support": ("support",),
+}
+
+
+#: The rig's parts gathered into whose compliance they are: the corner's own (its arms, pivots,
+#: ball joints, hub pins, steering linkage, coil-over and shock), the rig's (stinger, wire,
+#: shaker, the bearing plate, its tilt, and the corner's mount on the plate) and the tire's.
+#: A part in none of them (``"other"``: gravity, dead loads) is left out of every side.
+SIDES: dict[str, tuple[str, ...]] = {
+    "corner": ("arms", "ball joints", "hub pins", "tie rod", "coil-over", "shock seal"),
+    "rig": (
+        "bearing friction",
+        "bearing tilt",
+        "bracket",
+        "stinger",
+        "wire",
+        "shaker",
+        "spring support",
+    ),
+    "tire": ("tire static curve", "tire foam", "tire tread", "tire spin"),
 }
 
 
@@ -165,6 +186,13 @@ class ModeEnergy:
         """The share of the strain energy in these parts."""
         return float(sum(self.strain_by_part.get(p, 0.0) for p in parts))
 
+    def strain_by_side(self) -> dict[str, float]:
+        """The share of the strain energy in the corner's, the rig's and the tire's compliance
+        (`SIDES`), and in what is in none of them (``"other"``)."""
+        out = {side: self.strain(*parts) for side, parts in SIDES.items()}
+        out["other"] = 1.0 - sum(out.values())
+        return out
+
 
 def mode_energies(
     m: mujoco.MjModel,
@@ -225,6 +253,12 @@ def mode_energies(
             )
         )
     return sorted(out, key=lambda q: q.frequency_hz)
+
+
+def free_modes(m: mujoco.MjModel, d: mujoco.MjData) -> list[tuple[complex, np.ndarray]]:
+    """``(s, shape)`` of the free modes of ``m`` linearised about the rest state ``d``."""
+    qpos = np.array(d.qpos)
+    return _free_modes(m, qpos, tangent_matrix(m, qpos, "qpos"), tangent_matrix(m, qpos, "qvel"))
 
 
 def _free_modes(m, qpos, K, C) -> list[tuple[complex, np.ndarray]]:

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from rig.energy import element_matrices, line_budgets, mode_energies, part_of
+from rig.energy import PARTS, SIDES, element_matrices, line_budgets, mode_energies, part_of
 from rig.errors import ConfigError
 from rig.model.build import settled_data
 
@@ -62,6 +62,44 @@ def test_a_frictional_models_elements_are_its_twins_and_a_tiny_yield_is_refused(
     )
     with pytest.raises(ConfigError, match="yields"):
         element_matrices(tiny, np.zeros(1))
+
+
+def _chain(k: float, mass: float) -> mujoco.MjModel:
+    """Ground - a corner spring - a mass - a stinger spring - a mass, along z (absolute
+    coordinates: each slide joint on the world, the second spring a tendon between them)."""
+    return mujoco.MjModel.from_xml_string(
+        f"""<mujoco><option gravity="0 0 0"/><worldbody>
+        <body><joint name="corner/lca_bend" type="slide" axis="0 0 1" stiffness="{k}"/>
+        <geom type="sphere" size=".01" mass="{mass}"/></body>
+        <body><joint name="free_end" type="slide" axis="0 0 1"/>
+        <geom type="sphere" size=".01" mass="{mass}"/></body></worldbody>
+        <tendon><fixed name="stinger_z" stiffness="{k}">
+        <joint joint="free_end" coef="1"/><joint joint="corner/lca_bend" coef="-1"/></fixed>
+        </tendon></mujoco>"""
+    )
+
+
+def test_a_chains_strain_energy_splits_between_corner_and_rig_as_its_closed_form_says():
+    """Equal masses on equal springs in a chain: the modes are at omega^2 = (3 -/+ sqrt 5)/2 k/m
+    with the free end moving the golden ratio (1 + sqrt 5)/2 times the middle in the first,
+    and -1 over it in the second; the corner spring holds x1^2 / (x1^2 + (x2 - x1)^2)."""
+    k, mass = 4000.0, 0.5
+    low, high = mode_energies(_chain(k, mass), mujoco.MjData(_chain(k, mass)))
+    golden = (1 + math.sqrt(5)) / 2
+    for mode, sign, ratio in ((low, -1, golden), (high, 1, 1 - golden)):
+        omega2 = (3 + sign * math.sqrt(5)) / 2 * k / mass
+        assert mode.frequency_hz == pytest.approx(math.sqrt(omega2) / (2 * math.pi), rel=1e-6)
+        corner = 1 / (1 + (ratio - 1) ** 2)
+        sides = mode.strain_by_side()
+        assert sides["corner"] == pytest.approx(corner, rel=1e-6)
+        assert sides["rig"] == pytest.approx(1 - corner, rel=1e-6)
+        assert sides["tire"] == 0.0 and abs(sides["other"]) < 1e-9
+    assert low.strain_by_side()["corner"] == pytest.approx(0.7236, abs=1e-4)
+
+
+def test_every_part_is_on_one_side():
+    placed = [p for parts in SIDES.values() for p in parts]
+    assert sorted(placed) == sorted(PARTS)
 
 
 def test_the_rigs_elements_fall_in_their_parts():
@@ -139,3 +177,37 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     assert summary["stand_in/bearings_1"]["level_change_6_12_hz_db"]["hub"] < 1e-3
     assert max(summary["physical/bearings_2"]["level_change_6_12_hz_db"].values()) > 0.5
     assert (tmp_path / "report.md").exists()
+
+
+def test_a_stiffer_element_moves_the_chains_modes_as_the_closed_form_says():
+    """Raising the corner spring of `_chain` by 20 % (its rest force held) moves each mode to
+    the closed form's frequency for k1 = 1.2 k, and the first-order estimate (half the strain
+    share times the stiffening) is close to it."""
+    from rig.sensitivity import stiffened, stiffness_sensitivities
+
+    k, mass = 4000.0, 0.5
+    m = _chain(k, mass)
+    d = mujoco.MjData(m)
+    shifts = stiffness_sensitivities(m, d, f_min_hz=1.0, f_max_hz=100.0, driven=False)
+    k1 = 1.2 * k
+    # det([[k1 + k - w m, -k], [-k, k - w m]]) = 0
+    trace, det = (k1 + 2 * k) / mass, k1 * k / mass**2
+    roots = sorted(((trace - s * math.sqrt(trace**2 - 4 * det)) / 2) for s in (1, -1))
+    for shift, w2, sign in zip(shifts, roots, (-1, 1), strict=True):
+        w0 = (3 + sign * math.sqrt(5)) / 2 * k / mass
+        assert shift.shift_by_family["corner/lca_bend"] == pytest.approx(
+            math.sqrt(w2 / w0) - 1, rel=1e-4
+        )
+        assert shift.estimate_by_family["corner/lca_bend"] == pytest.approx(
+            shift.shift_by_family["corner/lca_bend"], rel=0.15
+        )
+    assert shifts[0].owner() == "corner/lca_bend" and shifts[1].owner() == "stinger_z"
+    d.qpos[:] = [0.01, 0.02]  # d's lengths left stale: a linearisation's leftovers are
+    stiff = stiffened(m, d, "stinger_z", 1.2)
+    mujoco.mj_forward(m, d)
+    d2 = mujoco.MjData(stiff)
+    d2.qpos[:] = d.qpos
+    mujoco.mj_forward(stiff, d2)
+    np.testing.assert_allclose(d2.qfrc_passive, d.qfrc_passive, rtol=1e-12, atol=1e-12)
+    with pytest.raises(ConfigError, match="no spring"):
+        stiffened(m, d, "wire", 1.2)

@@ -28,7 +28,9 @@ import numpy as np
 import rig
 from fbs.peaks import peak_frequencies
 from rig.checks import first_vertical_mode, linear_modes
+from rig.energy import mode_energies
 from rig.io.store import write_frfs
+from rig.model.build import settled_data
 from rig.seed import (
     ARM_PEAKS_HZ,
     DOMINANT_PEAK_HZ,
@@ -118,6 +120,28 @@ def vertical_mode_of(m) -> tuple[float, float]:
     return f1, z1
 
 
+def arm_modes(m) -> list[dict]:
+    """The modes of what the rig measures (`rig.energy.mode_energies`, driven) of the twin ``m``
+    in the 10-20 Hz band: each with its damping ratio, the share of its strain energy in the
+    corner's own compliance against the rig's and the tire's (`rig.energy.SIDES`), the arms'
+    flexing alone, and the three parts that hold most of it."""
+    out = []
+    for q in mode_energies(m, settled_data(m), f_min_hz=10.0, f_max_hz=20.0, driven=True):
+        sides = q.strain_by_side()
+        out.append(
+            {
+                "frequency_hz": round(q.frequency_hz, 3),
+                "damping_ratio": round(q.damping_ratio, 4),
+                "corner_strain_energy_share": round(sides["corner"], 4),
+                "rig_strain_energy_share": round(sides["rig"], 4),
+                "tire_strain_energy_share": round(sides["tire"], 4),
+                "arms_strain_energy_share": round(q.strain("arms"), 4),
+                "largest_parts": {k: round(v, 3) for k, v in list(q.strain_by_part.items())[:3]},
+            }
+        )
+    return out
+
+
 def in_band(peaks, lo, hi):
     return [round(p, 2) for p in peaks if lo <= p <= hi]
 
@@ -197,6 +221,7 @@ def evaluate(bench: Bench) -> tuple[dict, dict, np.ndarray]:
             )
         },
         "arm_phase": phase_summary(short, f),
+        "arm_modes": arm_modes(frfs["assembled_short_stinger"][1]),
     }
     for k in ("tire_alone_peak_hz", "soft_tire_alone_peak_hz"):
         summary[k] = summary[k][0] if len(summary[k]) == 1 else summary[k]
@@ -299,6 +324,22 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     )
     t.add("  visible as a peak with 2 bearings", "no", "first_vertical_visible_two_bearings")
     t.add("arm peaks 10-20 Hz, short stinger (Hz)", SEED["arm_peaks_hz"], "arm_peaks_hz", or_none)
+    corner = ", ".join(
+        f"{q['frequency_hz']:.2f} Hz {100 * q['corner_strain_energy_share']:.0f} %"
+        for q in summary["arm_modes"]
+    )
+    t.row(
+        "arm modes 10-20 Hz: strain energy in the corner's own compliance",
+        "rotation of the tire and control arms (§5.3.1)",
+        corner,
+        corner,
+        "modes of the twin, both columns; "
+        + "; ".join(
+            f"{q['frequency_hz']:.2f} Hz: arms {100 * q['arms_strain_energy_share']:.1f} %, "
+            + ", ".join(f"{k} {100 * v:.0f} %" for k, v in q["largest_parts"].items())
+            for q in summary["arm_modes"]
+        ),
+    )
     t.add("arm peaks 10-20 Hz, 2 bearings (Hz)", "stay", "arm_peaks_two_bearings_hz", or_none)
     t.add("arm peaks 10-20 Hz, wire (Hz)", SEED["arm_peaks_wire_hz"], "arm_peaks_wire_hz", or_none)
     arms = ", ".join(f"{p:g}" for p in ARM_PEAKS_HZ)
