@@ -49,6 +49,7 @@ KINDS = {
         "tire_stiffer_in_car",
         "dissipation",
         "arm_stiffness",
+        "arm_feasibility",
     ),
     "design": ("tire_design_study",),
 }

@@ -1,0 +1,274 @@
+"""Can the control arms own the 10-20 Hz modes? The arms' joint stiffnesses from beam sections of a
+glass-filled nylon arm, the rig's stand-ins (the single bearing's tilt, the bracket's rocking)
+made as stiff as a pillow block and a bolted bulkhead are, and what stiffness each corner element
+would need for a mode it owns in 10-20 Hz.
+
+The seed traced its 10-20 Hz triplet to "flexing and rotating of the control arms" (§5.3.1);
+`arm_stiffness.py` finds the calibrated twin's triplet owned by the plate's tilt, the stinger's
+lateral stiffness (through the wheel's steer) and the bracket's rocking. Here:
+
+1. **Sections.** Each arm's compliance from a section a 1/5-scale glass-filled nylon arm could
+   have (`SECTIONS`: open channels, chosen, the seed gives no dimensions), E = 5.5 GPa (30 %
+   glass-filled PA6, conditioned: datasheets give 5-7 GPa), G = E / 2 (1 + 0.38). Each lumped
+   joint of corner.xml gets the stiffness of the beam it stands for (`section_joint_stiffness`).
+2. **The twin with those arms**, and with the rig's stand-ins 10x and 100x stiffer than fitted
+   (a pillow block's ball contacts and a bolted bulkhead are stiffer than the fitted 39 and
+   33 N m/rad: a 1 N m moment would tilt them 1.5-2 degrees), in the stuck limit of the physical
+   dissipation: its modes in 3-60 Hz, the corner's, the rig's and the tire's strain shares.
+3. **What it would take**: each arm joint (and the hub's fore-aft pair, and all of them)
+   softened from its section value until a mode in 10-20 Hz keeps >= 50 % of its strain energy
+   in the corner with the arms holding at least half of that, and how far below the section
+   value that is.
+
+Linear, seconds. ``python experiments/investigations/arm_feasibility.py [--out DIR]``
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+import rig
+from rig.energy import mode_energies
+from rig.model.build import settled_data
+from rig.sensitivity import stiffened
+from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.report import write_summary
+
+#: 30 % glass-filled PA6, conditioned (datasheets: 5-7 GPa), Poisson 0.38.
+E_PA = 5.5e9
+G_PA = E_PA / (2 * (1 + 0.38))
+DENSITY_KG_PER_M3 = 1360.0
+
+
+@dataclass(frozen=True)
+class Channel:
+    """An open channel (a flange and two webs, the ribbed shape of a moulded arm): flange width
+    ``width_m``, depth ``depth_m``, wall ``wall_m``."""
+
+    width_m: float
+    depth_m: float
+    wall_m: float
+
+    def area_m2(self) -> float:
+        return self.width_m * self.wall_m + 2 * (self.depth_m - self.wall_m) * self.wall_m
+
+    def second_moments_m4(self) -> tuple[float, float]:
+        """(about the horizontal axis: vertical bending, about the vertical axis: in-plane)."""
+        b, h, t = self.width_m, self.depth_m, self.wall_m
+        web = h - t
+        parts = [(b, t, h - t / 2, 0.0), (t, web, web / 2, b / 2 - t / 2)]
+        parts.append((t, web, web / 2, -(b / 2 - t / 2)))
+        area = sum(w * d for w, d, _, _ in parts)
+        z_c = sum(w * d * z for w, d, z, _ in parts) / area
+        i_h = sum(w * d**3 / 12 + w * d * (z - z_c) ** 2 for w, d, z, _ in parts)
+        i_v = sum(d * w**3 / 12 + w * d * y**2 for w, d, _, y in parts)
+        return i_h, i_v
+
+    def torsion_constant_m4(self) -> float:
+        """Open thin-walled section: sum of b t^3 / 3."""
+        b, h, t = self.width_m, self.depth_m, self.wall_m
+        return (b * t**3 + 2 * (h - t) * t**3) / 3
+
+
+#: Chosen sections (the seed gives the arms' masses only): the lower arm's legs and its outer end
+#: (where the legs have merged, twice a leg), the upper arm's legs, slimmer.
+SECTIONS = {
+    "lca_leg": Channel(0.016, 0.012, 0.0025),
+    "lca_outer": Channel(0.030, 0.014, 0.003),
+    "uca_leg": Channel(0.012, 0.009, 0.002),
+}
+#: Lengths from corner.xml's hardpoints (m): a lower leg from its pivot to the shock mount, the
+#: outer segment from there to the ball joint, an upper leg from its pivot to the ball joint.
+LCA_LEG_M = math.dist((0.032, -0.150, 0.052), (0.004, -0.066, 0.055))
+LCA_OUTER_M = math.dist((0.004, -0.066, 0.055), (0.000, -0.030, 0.058))
+UCA_LEG_M = math.dist((0.026, -0.128, 0.121), (-0.004, -0.040, 0.123))
+#: The lumped legs' masses and their lever about the pivot line (corner.xml).
+LEG_MASS_KG = {"lca_leg_bend": 0.020, "uca_leg_bend": 0.015}
+LEG_LEVER_M = {"lca_leg_bend": 0.042, "uca_leg_bend": 0.043}
+
+
+def section_joint_stiffness() -> dict[str, float]:
+    """Each lumped arm joint's stiffness (N m/rad) from its beam: a bend or twist joint at the
+    root of a segment of length L stands for that segment loaded at its tip (3 E I / L in
+    bending, G J / L in twist); the upper arm's in-plane joint for its two legs as a truss
+    (axial E A / L, at the legs' half-angle a: 2 sin^2 a E A / L at the ball joint, times the arm's
+    length squared); a leg's lumped bending mass for the leg's first pinned-pinned bending mode."""
+    lo, ll, ul = (SECTIONS[k] for k in ("lca_outer", "lca_leg", "uca_leg"))
+    lo_h, lo_v = lo.second_moments_m4()
+    half_angle = math.atan2(0.026, UCA_LEG_M)
+    uca_x = 2 * math.sin(half_angle) ** 2 * E_PA * ul.area_m2() / UCA_LEG_M
+    out = {
+        "corner/lca_bend": 3 * E_PA * lo_h / LCA_OUTER_M,
+        "corner/lca_bend_inplane": 3 * E_PA * lo_v / LCA_OUTER_M,
+        "corner/lca_twist": G_PA * lo.torsion_constant_m4() / LCA_OUTER_M,
+        "corner/uca_bend_inplane": uca_x * UCA_LEG_M**2,
+    }
+    for joint, section, length in (
+        ("lca_leg_bend", ll, LCA_LEG_M),
+        ("uca_leg_bend", ul, UCA_LEG_M),
+    ):
+        i_h, _ = section.second_moments_m4()
+        mu = DENSITY_KG_PER_M3 * section.area_m2()
+        f1 = (math.pi / length) ** 2 * math.sqrt(E_PA * i_h / mu) / (2 * math.pi)
+        k_lin = LEG_MASS_KG[joint] * (2 * math.pi * f1) ** 2
+        out[f"corner/{joint}"] = k_lin * LEG_LEVER_M[joint] ** 2
+    return out
+
+
+RIG_STAND_INS = ("plate_pitch", "corner/bracket_pitch")
+RIG_FACTORS = (1.0, 10.0, 100.0)
+BAND_HZ = (10.0, 20.0)
+CORNER_SHARE = 0.5
+
+
+def twin():
+    m = rig.build("assembled", stinger="short", friction=False, dissipation="physical")
+    return m, settled_data(m)
+
+
+def with_sections(m, d, sections: dict[str, float], rig_factor: float):
+    for family, k in sections.items():
+        j = m.joint(family).id
+        m = stiffened(m, d, family, k / m.jnt_stiffness[j])
+    for family in RIG_STAND_INS:
+        m = stiffened(m, d, family, rig_factor)
+    return m
+
+
+def modes(m, d, lo=3.0, hi=60.0) -> list[dict]:
+    out = []
+    for q in mode_energies(m, d, f_min_hz=lo, f_max_hz=hi, driven=True):
+        sides = q.strain_by_side()
+        out.append(
+            {
+                "frequency_hz": round(q.frequency_hz, 2),
+                "damping_ratio": round(q.damping_ratio, 4),
+                "corner": round(sides["corner"], 3),
+                "rig": round(sides["rig"], 3),
+                "tire": round(sides["tire"], 3),
+                "arms": round(q.strain("arms"), 3),
+                "largest": {
+                    k.removesuffix(":spring"): round(v, 2)
+                    for k, v in list(q.strain_by_element.items())[:3]
+                },
+            }
+        )
+    return out
+
+
+#: Corner elements softened together: each arm joint alone, the hub's fore-aft compliance (both
+#: arms in plane), and every arm joint at once.
+SOFTENED = {
+    **{k.removeprefix("corner/"): (k,) for k in section_joint_stiffness()},
+    "both arms in plane": ("corner/lca_bend_inplane", "corner/uca_bend_inplane"),
+    "every arm joint": tuple(section_joint_stiffness()),
+}
+
+
+def needed_softening(m, d, families: tuple[str, ...]) -> dict:
+    """Soften ``families`` together by factors down to 1e-4 (27 steps) until a
+    10-20 Hz mode keeps >= 50 % of its strain energy in the corner, the arms holding most of
+    it; ``factor`` None if 1e-4 is not enough."""
+    for factor in np.geomspace(1.0, 1e-4, 27):
+        soft = m
+        for family in families:
+            soft = stiffened(soft, d, family, float(factor))
+        for q in mode_energies(soft, d, f_min_hz=BAND_HZ[0], f_max_hz=BAND_HZ[1], driven=True):
+            corner = q.strain_by_side()["corner"]
+            if corner >= CORNER_SHARE and q.strain("arms") >= corner / 2:
+                return {
+                    "factor": float(factor),
+                    "stiffness_n_m_per_rad": {
+                        f: float(soft.jnt_stiffness[soft.joint(f).id]) for f in families
+                    },
+                    "frequency_hz": round(q.frequency_hz, 2),
+                    "corner_share": round(corner, 3),
+                    "arms_share": round(q.strain("arms"), 3),
+                }
+    return {"factor": None}
+
+
+def evaluate() -> dict:
+    m0, d = twin()
+    sections = section_joint_stiffness()
+    fitted = {k: float(m0.jnt_stiffness[m0.joint(k).id]) for k in sections}
+    summary: dict = {
+        "modulus_pa": E_PA,
+        "shear_modulus_pa": G_PA,
+        "sections_m": {k: vars(v) for k, v in SECTIONS.items()},
+        "joint_stiffness_n_m_per_rad": {
+            k: {"fitted": round(fitted[k], 3), "section": round(sections[k], 3)} for k in sections
+        },
+        "calibrated_twin": modes(m0, d),
+        "section_arms": {},
+        "needed_softening": {},
+    }
+    for factor in RIG_FACTORS:
+        m = with_sections(m0, d, sections, factor)
+        summary["section_arms"][f"rig_stand_ins_x{factor:g}"] = modes(m, d)
+    stiff_rig = with_sections(m0, d, sections, RIG_FACTORS[-1])
+    for name, families in SOFTENED.items():
+        summary["needed_softening"][name] = needed_softening(stiff_rig, d, families)
+    return summary
+
+
+def report_rows(summary: dict) -> list[tuple]:
+    rows = []
+    for k, v in summary["joint_stiffness_n_m_per_rad"].items():
+        rows.append(
+            (f"{k} (N m/rad)", "-", f"section {v['section']:.4g}", f"fitted {v['fitted']:.4g}")
+        )
+    for key, ms in [("calibrated twin", summary["calibrated_twin"])] + [
+        (f"section arms, {k}", v) for k, v in summary["section_arms"].items()
+    ]:
+        band = [q for q in ms if BAND_HZ[0] <= q["frequency_hz"] <= BAND_HZ[1]]
+        rows.append(
+            (
+                f"{key}: modes in 10-20 Hz",
+                "three, 13.5 / 14.7 / 16.5 Hz, the arms' (§5.3.1)",
+                ", ".join(f"{q['frequency_hz']} Hz corner {100 * q['corner']:.0f} %" for q in band)
+                or "none",
+                "; ".join(f"{q['frequency_hz']} Hz: {q['largest']}" for q in ms),
+            )
+        )
+    for name, n in summary["needed_softening"].items():
+        rows.append(
+            (
+                f"{name}: softening from the section value for an arm-owned 10-20 Hz mode",
+                "-",
+                "not within 1e-4" if n["factor"] is None else f"x{n['factor']:.2g}",
+                ""
+                if n["factor"] is None
+                else f"{n['frequency_hz']} Hz, corner {100 * n['corner_share']:.0f} %, arms "
+                f"{100 * n['arms_share']:.0f} %; N m/rad "
+                + ", ".join(f"{k}: {v:.3g}" for k, v in n["stiffness_n_m_per_rad"].items()),
+            )
+        )
+    return rows
+
+
+def main(argv=None) -> int:
+    args = parse_study(study_parser(__doc__, "arm_feasibility", df_hz=None), argv)
+    t0 = time.perf_counter()
+    summary = evaluate()
+    summary["wall_s"] = time.perf_counter() - t0
+    write_summary(args.out, summary)
+    return finish_study(
+        args.out,
+        "Can the control arms own the 10-20 Hz modes?",
+        report_rows(summary),
+        notes="Stuck limit of the physical dissipation, short stinger, one bearing; modes of what "
+        "the rig measures (`rig.energy.mode_energies`, driven). Sections chosen "
+        "(`SECTIONS`), modulus of 30 % glass-filled PA6. "
+        "Regenerate: `python experiments/investigations/arm_feasibility.py`.",
+        wall_s=summary["wall_s"],
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(run_study(main))
