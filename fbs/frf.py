@@ -177,6 +177,45 @@ class FRF:
         j = self.input_index([input], name="input")[0]
         return self.H[:, i, j]
 
+    # ------------------------------------------------------------------ frequency axis
+    def band(self, f_min: float, f_max: float) -> FRF:
+        """The lines with ``f_min <= f <= f_max`` (Hz); refused if the band holds none."""
+        if not (np.isfinite(f_min) and np.isfinite(f_max) and f_min <= f_max):
+            raise FrequencyAxisError(
+                f"a band needs finite f_min <= f_max; got {f_min} to {f_max} Hz"
+            )
+        keep = (self.frequency_hz >= f_min) & (self.frequency_hz <= f_max)
+        if not keep.any():
+            raise FrequencyAxisError(
+                f"no line in {f_min:g}-{f_max:g} Hz: this FRF's lines span "
+                f"{self.frequency_hz[0]:g}-{self.frequency_hz[-1]:g} Hz"
+            )
+        return FRF(self.frequency_hz[keep], self.H[keep], self.outputs, self.inputs, self.quantity)
+
+    def interpolated(self, frequency_hz: Sequence[float] | np.ndarray) -> FRF:
+        """This FRF on another axis, by linear interpolation of its real and imaginary parts
+        between neighbouring lines (fine enough lines for the peaks they hold: interpolation
+        does not restore a resonance the lines step over); refused outside its lines."""
+        f = np.array(frequency_hz, dtype=float)
+        axis = self.frequency_hz
+        if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)):
+            raise FrequencyAxisError("interpolation needs a non-empty 1-D axis of finite lines")
+        outside = (f < axis[0]) | (f > axis[-1])
+        if outside.any():
+            bad = float(f[np.flatnonzero(outside)[0]])
+            raise FrequencyAxisError(
+                f"cannot interpolate at {bad:g} Hz: this FRF's lines span {axis[0]:g}-{axis[-1]:g} Hz "
+                "(no extrapolation)"
+            )
+        if axis.size == 1:
+            return FRF(
+                f, np.repeat(self.H, f.size, axis=0), self.outputs, self.inputs, self.quantity
+            )
+        k = np.clip(np.searchsorted(axis, f, side="right") - 1, 0, axis.size - 2)
+        w = ((f - axis[k]) / (axis[k + 1] - axis[k]))[:, None, None]
+        H = (1.0 - w) * self.H[k] + w * self.H[k + 1]
+        return FRF(f, H, self.outputs, self.inputs, self.quantity)
+
     # ------------------------------------------------------------------ quantity
     def to(self, quantity: str) -> FRF:
         """The same FRF as receptance, mobility or accelerance (factors of j omega).

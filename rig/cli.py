@@ -4,7 +4,7 @@
     rig linear CONFIG [--option k=v ...] --out FILE.h5 [--f-min F] [--f-max F] [--df F]
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine|sweep|random
             --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S] [--tail-s T]
-            [--rerun FILE.rrd] [--spawn] [--resume]
+            [--open-loop] [--noise none|datasheet] [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5 [--png FILE.png | --no-png] [--force] [--unsettled]
     rig export FILE.h5 --uff FILE.uff
     rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
@@ -20,7 +20,10 @@ FILE.rrd` saves the model and the FRF for the rerun viewer, `--spawn` opens it. 
 of 1/df s; both store H1 under CONFIG and H2 under CONFIG_H2, with coherence. A stepped sine
 runs each line until it has settled (`rig.measure.stepped_sine`), checkpoints the finished
 lines into --out every few seconds (`--resume` continues from it), and stores each line's last
-measured cycle (force and responses) under cycles/ and how each line settled under diagnostics/. Ctrl-C ends a command with exit status 130, SIGTERM with 143.
+measured cycle (force and responses) under cycles/ and how each line settled under diagnostics/
+(with the coil drive each line was measured at and every drive it tried). A stepped sine through
+the shaker holds the load-cell force at --level on every line, correcting the coil drive as a
+shaker controller does, unless --open-loop, which drives the coil at --level. Ctrl-C ends a command with exit status 130, SIGTERM with 143.
 """
 
 from __future__ import annotations
@@ -339,6 +342,10 @@ def _test_parameters(args, options: dict, shaker: bool) -> dict:
         "df_hz": args.df,
         "quantity": args.quantity,
     }
+    if args.excitation == "stepped-sine":
+        p.update(control="open_loop" if args.open_loop else "force")
+    if args.noise != "none":
+        p.update(noise=args.noise, seed=args.seed)
     if args.excitation == "random":
         p.update(averages=args.averages, seed=args.seed)
     if args.excitation == "sweep":
@@ -452,7 +459,13 @@ def _excitation(args):
 
     record_s = 1.0 / args.df  # the line spacing fixes the record (sweep) or frame (random) length
     if args.excitation == "stepped-sine":
-        return SteppedSine(f_min=args.f_min, f_max=args.f_max, df=args.df, level_n=args.level)
+        return SteppedSine(
+            f_min=args.f_min,
+            f_max=args.f_max,
+            df=args.df,
+            level_n=args.level,
+            control="open_loop" if args.open_loop else "force",
+        )
     if args.excitation == "sweep":
         return Sweep(f_min=args.f_min, f_max=args.f_max, duration_s=record_s, level_n=args.level)
     if args.excitation == "random":
@@ -469,7 +482,7 @@ def _excitation(args):
 
 def cmd_run(args, argv=None) -> int:
     from .measure.limits import check_coil_rating, check_predicted_limits
-    from .measure.runner import multisine, stepped_sine, transient
+    from .measure.runner import SensorNoise, multisine, stepped_sine, transient
     from .model.build import has_shaker, timestep_s
 
     if not (math.isfinite(args.level) and args.level > 0):
@@ -478,6 +491,10 @@ def cmd_run(args, argv=None) -> int:
         raise UsageError(f"--tail-s must be a non-negative number of seconds; got {args.tail_s}")
     if args.averages < 1:
         raise UsageError(f"--averages must be a positive integer; got {args.averages}")
+    if args.open_loop and args.excitation != "stepped-sine":
+        raise UsageError(
+            f"--open-loop is a stepped sine's: a {args.excitation} test drives the coil at --level already"
+        )
     if args.seed < 0:
         raise UsageError(f"--seed must be a non-negative integer; got {args.seed}")
     _axis(args)  # the lines are the excitation's; checked here, before anything else
@@ -511,6 +528,7 @@ def cmd_run(args, argv=None) -> int:
         check_predicted_limits(m, exc, args.config)
     h2 = None
     record = {}  # a transient test's time series; a stepped sine's result
+    noise = SensorNoise.datasheet(m.opt.timestep, args.seed) if args.noise == "datasheet" else None
     if args.excitation in ("sweep", "random"):
         frf, h2, coh = transient(
             m,
@@ -520,6 +538,7 @@ def cmd_run(args, argv=None) -> int:
             tail_s=args.tail_s if args.excitation == "sweep" else 0.0,
             quantity=args.quantity,
             record=record,
+            noise=noise,
         )
     elif args.excitation == "stepped-sine":
         from .io.store import provenance
@@ -536,11 +555,18 @@ def cmd_run(args, argv=None) -> int:
             checkpoint=args.out,
             checkpoint_about=about,
             resume=not afresh,
+            noise=noise,
         )
         frf, coh = record.frf, record.coherence
     else:
         frf, coh = multisine(
-            m, exc, input=drive, outputs=outputs, quantity=args.quantity, record=record
+            m,
+            exc,
+            input=drive,
+            outputs=outputs,
+            quantity=args.quantity,
+            record=record,
+            noise=noise,
         )
     _save(
         args.out,
@@ -791,13 +817,28 @@ def _parser() -> argparse.ArgumentParser:
         "--level",
         type=float,
         default=0.1,
-        help="the shaker coil's force, N (the ideal hub actuator's without a shaker): amplitude (stepped sine, "
-        "sweep) or RMS (multisine, random); default %(default)s. The bearing friction is on unless --option "
+        help="the force, N: a stepped sine's load-cell force amplitude on every line (its coil drive corrected "
+        "until the load cell reads it; the coil's own with --open-loop), the shaker coil's force amplitude "
+        "(sweep) or RMS (multisine, random), the ideal hub actuator's without a shaker; default %(default)s. "
+        "The bearing friction is on unless --option "
         f"friction=false. The hardware's limits, checked before the test runs: the coil's {SHAKER_FORCE_RATING_N:.0f} N "
-        f"rating (the drive's peak), the armature's +/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm stroke and the wire's "
+        f"rating (the drive's peak; a force-controlled stepped sine's predicted drive), the armature's +/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm stroke and the wire's "
         f"pretension, which a wire drive must stay below or the wire goes slack ({WIRE_PRETENSION_N:g} N on the assembled "
         "car and on the suspension on its spring; the load it carries, about 14 N, on the tire alone and the "
         "overhead wire)",
+    )
+    run.add_argument(
+        "--noise",
+        choices=("none", "datasheet"),
+        default="none",
+        help="sensor noise added to what the analyser reads: none, or the seed's transducers' "
+        "datasheet floors (load cell 0.001 lbf, accelerometers; seeded by --seed), as the "
+        "studies add it (default %(default)s)",
+    )
+    run.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="stepped sine: drive the coil at --level on every line, whatever force the load cell reads",
     )
     run.add_argument(
         "--averages",
@@ -812,7 +853,11 @@ def _parser() -> argparse.ArgumentParser:
         help="sweep: silence after it for the response to die out, s (default %(default)s)",
     )
     run.add_argument(
-        "--seed", type=int, default=0, help="random: seed of the burst signal (default %(default)s)"
+        "--seed",
+        type=int,
+        default=0,
+        help="seed of the burst signal (random) and of the sensor noise (--noise datasheet); "
+        "default %(default)s",
     )
     run.add_argument(
         "--resume",

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fbs
-from fbs import FRF
+from fbs import FRF, FrequencyAxisError
 
 
 def make(n_freq=4, outs=("a:z", "b:z"), ins=("a:z",), f0=1.0):
@@ -152,3 +152,34 @@ def test_quantity_round_trip_is_exact_to_round_off(n_freq, n_out, n_in, q1, q2, 
     back = frf.to(q2).to(q1)
     np.testing.assert_allclose(back.H, frf.H, rtol=1e-12, atol=0)
     assert back.quantity == q1
+
+
+def test_a_band_keeps_its_lines_and_an_empty_band_is_refused():
+    f = np.arange(1.0, 11.0)
+    frf = FRF(f, (f + 1j * f)[:, None, None] * np.ones((1, 2, 1)), ["a", "b"], ["a"], "mobility")
+    part = frf.band(3.0, 5.5)
+    np.testing.assert_array_equal(part.frequency_hz, [3.0, 4.0, 5.0])
+    np.testing.assert_array_equal(part.H, frf.H[2:5])
+    assert (part.outputs, part.inputs, part.quantity) == (frf.outputs, frf.inputs, "mobility")
+    with pytest.raises(FrequencyAxisError, match="no line in 10.5-12 Hz: .* span 1-10 Hz"):
+        frf.band(10.5, 12.0)
+    with pytest.raises(FrequencyAxisError, match="finite f_min <= f_max"):
+        frf.band(5.0, 3.0)
+
+
+def test_interpolation_is_exact_on_lines_and_linear_between_and_refuses_extrapolation():
+    """A response linear in frequency is interpolated exactly anywhere; on its own lines any
+    response is returned as it is."""
+    f = np.linspace(2.0, 20.0, 10)
+    linear = FRF(f, ((3 - 2j) * f + 1j)[:, None, None], ["x"], ["x"])
+    g = np.array([2.0, 2.5, 7.3, 19.99, 20.0])
+    np.testing.assert_allclose(
+        linear.interpolated(g).response("x", "x"), (3 - 2j) * g + 1j, rtol=1e-14
+    )
+    rng = np.random.default_rng(0)
+    rough = FRF(f, rng.standard_normal((10, 2, 2)) + 1j, ["x", "y"], ["x", "y"], "accelerance")
+    same = rough.interpolated(f)
+    np.testing.assert_array_equal(same.H, rough.H)
+    assert same.quantity == "accelerance"
+    with pytest.raises(FrequencyAxisError, match="cannot interpolate at 21 Hz: .* 2-20 Hz"):
+        rough.interpolated([5.0, 21.0])

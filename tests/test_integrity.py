@@ -281,8 +281,13 @@ def test_the_coil_rating_is_refused_before_the_build_and_leaves_no_file(
 
     no_build(monkeypatch)
     out = tmp_path / "t.h5"
-    for excitation, level in (("stepped-sine", "500"), ("multisine", "400"), ("random", "150")):
-        argv = ["run", "assembled", "--excitation", excitation, "--df", "0.5", "--out", str(out)]
+    for excitation, level in (
+        ("stepped-sine --open-loop", "500"),
+        ("multisine", "400"),
+        ("random", "150"),
+    ):
+        argv = ["run", "assembled", "--excitation", *excitation.split(), "--df", "0.5"]
+        argv += ["--out", str(out)]
         assert main(argv + ["--level", level]) == 2
         err = capsys.readouterr().err
         advised = re.search(
@@ -294,6 +299,30 @@ def test_the_coil_rating_is_refused_before_the_build_and_leaves_no_file(
 
         check_coil_rating(_excitation(args), timestep_s(), "assembled")  # does not raise
     assert not out.exists()
+
+
+def test_a_force_controlled_stepped_sine_is_refused_on_its_predicted_coil_drive(
+    tmp_path, capsys, built
+):
+    """Under force control the coil's drive on each line is what puts the level through the
+    load cell: predicted after the build, before the first step; the advised level passes."""
+    from rig.measure.excitation import SteppedSine
+    from rig.measure.limits import predicted_drive_n
+
+    out = tmp_path / "t.h5"
+    argv = "run assembled --excitation stepped-sine --f-min 5 --f-max 40 --df 5 --level 500".split()
+    assert main(argv + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    advised = re.search(
+        r"above the VG-100's 445 N rating; lower the level to at most ([\d.]+) N", err
+    )
+    assert advised and "takes a coil force of" in err and err.count("\n") == 1, err
+    assert not out.exists()
+    m = built("assembled")
+    exc = SteppedSine(5.0, 40.0, 5.0, float(advised.group(1)))
+    assert 440.0 < predicted_drive_n(m, exc).max() <= 445.0  # the advised level is the rating's
+    open_loop = SteppedSine(5.0, 40.0, 5.0, 1.0, control="open_loop")
+    np.testing.assert_array_equal(predicted_drive_n(m, open_loop), 1.0)
 
 
 def test_sigterm_raises_the_interrupt_that_exits_143():
@@ -322,7 +351,8 @@ def test_force_replaces_a_damaged_out_and_a_refused_test_leaves_the_old_file(tmp
     assert main(argv) == 2 and "--force overwrites it" in capsys.readouterr().err
     assert main(argv + ["--force"]) == 0
     good = out.read_bytes()
-    assert main(argv + "--force --level 100 --f-min 0.5 --f-max 1 --df 0.5".split()) == 2
+    refused = "--force --open-loop --level 100 --f-min 0.5 --f-max 1 --df 0.5"
+    assert main(argv + refused.split()) == 2
     assert "armature would leave its stroke" in capsys.readouterr().err
     assert out.read_bytes() == good
 

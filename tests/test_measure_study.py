@@ -91,6 +91,7 @@ def test_measurement_refuses_what_it_cannot_run():
         "method": "linear",
         "friction": False,
         "level_n": None,
+        "control": None,
         "df_hz": None,
         "noise": None,
     }

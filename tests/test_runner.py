@@ -395,6 +395,18 @@ def test_a_slack_wire_stops_the_test_naming_the_line_and_the_level(built):
     ):
         stepped_sine(
             m,
+            SteppedSine(f_min=45.0, f_max=45.0, df=1.0, level_n=20.0, control="open_loop"),
+            input="shaker",
+            outputs=["hub:z"],
+            label="assembled",
+        )
+    with pytest.raises(  # force control: the wire's swing is the level, refused beforehand
+        rig.errors.InvalidTestError,
+        match=r"assembled: the wire would go slack on the 45 Hz line at --level 20 N: its tension "
+        r"would swing by 20.00 N",
+    ):
+        stepped_sine(
+            m,
             SteppedSine(f_min=45.0, f_max=45.0, df=1.0, level_n=20.0),
             input="shaker",
             outputs=["hub:z"],
@@ -431,6 +443,17 @@ def test_a_shaker_past_its_rating_or_stroke_stops_the_test_naming_the_line_and_t
     ):
         stepped_sine(
             car,
+            SteppedSine(f_min=2.0, f_max=2.0, df=1.0, level_n=500.0, control="open_loop"),
+            input="shaker",
+            outputs=["hub:z"],
+        )
+    with pytest.raises(  # force control: refused before the first step, on its predicted drive
+        rig.errors.InvalidTestError,
+        match=r"holding 500 N at the load cell takes a coil force of (5[1-9]\d|[6-9]\d\d) N on "
+        r"the 2 Hz line .* 445 N rating; lower the level to at most",
+    ):
+        stepped_sine(
+            car,
             SteppedSine(f_min=2.0, f_max=2.0, df=1.0, level_n=500.0),
             input="shaker",
             outputs=["hub:z"],
@@ -453,13 +476,13 @@ def test_a_shaker_past_its_rating_or_stroke_stops_the_test_naming_the_line_and_t
     ):
         stepped_sine(
             bare,
-            SteppedSine(f_min=0.5, f_max=0.5, df=1.0, level_n=150.0),
+            SteppedSine(f_min=0.5, f_max=0.5, df=1.0, level_n=150.0, control="open_loop"),
             input="shaker",
             outputs=["plate:z"],
         )
     stepped_sine(
         bare,
-        SteppedSine(f_min=0.5, f_max=0.5, df=1.0, level_n=1.0),
+        SteppedSine(f_min=0.5, f_max=0.5, df=1.0, level_n=1.0, control="open_loop"),
         input="shaker",
         outputs=["plate:z"],
     )

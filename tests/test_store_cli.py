@@ -440,7 +440,9 @@ def test_resume_says_when_a_test_is_complete_and_refuses_another_test(tmp_path, 
         str(out),
         "--resume",
     ]
-    assert main(other) == 2 and "differs in excitation" in capsys.readouterr().err
+    assert main(other) == 2 and re.search(
+        r"differs in .*excitation 'stepped-sine' -> 'multisine'", capsys.readouterr().err
+    )
     assert main(argv + ["--force"]) == 0 and out.stat().st_mtime_ns != stamp
 
 

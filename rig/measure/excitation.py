@@ -22,7 +22,12 @@ import numpy as np
 
 from ..errors import ExcitationError
 
-__all__ = ["SteppedSine", "Sweep", "Multisine", "BurstRandom"]
+__all__ = ["SteppedSine", "Sweep", "Multisine", "BurstRandom", "CONTROLS"]
+
+#: How a stepped sine sets each line's drive (`SteppedSine.control`).
+CONTROLS = ("force", "open_loop")
+#: What a force-controlled stepped sine does where the hardware cannot carry its level.
+AT_LIMIT = ("refuse", "hold")
 
 
 def _positive(name: str, value: float) -> float:
@@ -56,7 +61,19 @@ def check_resolvable(f_max: float, timestep_s: float) -> None:
 
 @dataclass(frozen=True)
 class SteppedSine:
-    """Lines ``f_min, f_min + df, ..., <= f_max`` (Hz), one sine of amplitude ``level_n`` each.
+    """Lines ``f_min, f_min + df, ..., <= f_max`` (Hz), one sine each at ``level_n``.
+
+    ``control="force"`` (the default, as a shaker controller runs a stepped sine): ``level_n``
+    is the force amplitude the load cell holds on every line; the coil drive of each line starts
+    at the model's prediction and is corrected, as the line runs, until the measured force is
+    within ``force_tolerance`` of it (at most ``max_corrections`` times; each correction lets
+    the line settle again). Where holding the level would take the shaker past its coil rating
+    or stroke or slacken the wire (predicted before the first step), ``at_limit="refuse"`` stops
+    the test naming the line and the limit, and ``"hold"`` runs the line at 90 % of the drive the
+    hardware carries, measured at the force that gives (flagged per line), as a controller's
+    drive limit does. ``control="open_loop"``: ``level_n`` is the coil drive's amplitude on
+    every line, whatever force it puts through the load cell. A test through an ideal actuator
+    commands its force directly: both are the same.
 
     How long each line runs is decided as it runs (`rig.measure.stepped_sine.stepped_sine`): half
     a cycle at a time, until the line's response has settled, then measured by least squares over
@@ -77,22 +94,35 @@ class SteppedSine:
     tolerance: float = 1e-3
     max_cycles: int = 200
     max_s: float = 30.0
+    control: str = "force"
+    force_tolerance: float = 0.005
+    max_corrections: int = 6
+    at_limit: str = "refuse"
 
     def __post_init__(self):
+        if self.control not in CONTROLS:
+            raise ExcitationError(
+                f"control must be one of {', '.join(CONTROLS)}; got {self.control!r}"
+            )
+        if self.at_limit not in AT_LIMIT:
+            raise ExcitationError(
+                f"at_limit must be one of {', '.join(AT_LIMIT)}; got {self.at_limit!r}"
+            )
+        _positive("force_tolerance", self.force_tolerance)
         if self.f_max != self.f_min:  # one line is a stepped sine too
             _band(self.f_min, self.f_max)
         _positive("f_min", self.f_min)
         _positive("df", self.df)
         _level(self.level_n)
-        for name in ("settle_cycles", "measure_cycles", "max_cycles"):
+        for name in ("settle_cycles", "measure_cycles", "max_cycles", "max_corrections"):
             value = getattr(self, name)
             if (
                 not isinstance(value, (int, np.integer))
                 or isinstance(value, bool)
-                or value < (0 if name == "settle_cycles" else 1)
+                or value < (0 if name in ("settle_cycles", "max_corrections") else 1)
             ):
                 raise ExcitationError(
-                    f"{name} must be a {'non-negative' if name == 'settle_cycles' else 'positive'} integer; "
+                    f"{name} must be a {'non-negative' if name in ('settle_cycles', 'max_corrections') else 'positive'} integer; "
                     f"got {value!r}"
                 )
             object.__setattr__(self, name, int(value))
@@ -125,11 +155,20 @@ class SteppedSine:
         a half cycle starts at the first step after half a period)."""
         return int(math.ceil(cycle * self.samples_per_cycle(f_hz, timestep_s) - 1e-9))
 
-    def force(self, f_hz: float, timestep_s: float, first_step: int, n_steps: int) -> np.ndarray:
-        """The drive ``level_n sin(2 pi f t)`` at steps ``first_step ... first_step + n_steps - 1``."""
+    def force(
+        self,
+        f_hz: float,
+        timestep_s: float,
+        first_step: int,
+        n_steps: int,
+        amplitude_n: float | None = None,
+    ) -> np.ndarray:
+        """The drive ``amplitude_n sin(2 pi f t)`` (default ``level_n``) at steps
+        ``first_step ... first_step + n_steps - 1``."""
         check_resolvable(f_hz, timestep_s)
         t = (first_step + np.arange(n_steps)) * timestep_s
-        return self.level_n * np.sin(2 * np.pi * f_hz * t)
+        amplitude = self.level_n if amplitude_n is None else amplitude_n
+        return amplitude * np.sin(2 * np.pi * f_hz * t)
 
 
 @dataclass(frozen=True)

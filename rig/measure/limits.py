@@ -2,7 +2,9 @@
 not carry stops at once, naming the limit, instead of on its first bad line.
 
 * The coil's force rating (`SHAKER_FORCE_RATING_N`) is the drive signal's own peak: known before
-  any model is built (`check_coil_rating`).
+  any model is built (`check_coil_rating`), except for a force-controlled stepped sine, whose
+  drive on each line is what puts the level through the load cell: predicted from the built
+  model's stuck linearisation (`check_predicted_limits`).
 * The armature's stroke (`SHAKER_STROKE_PEAK_M`) and the wire's pretension depend on what the
   shaker drives: they are predicted from the built model's stuck linearisation (a few
   milliseconds) on every line of a stepped sine, or over a multisine's period
@@ -25,9 +27,16 @@ from ..model.build import settled_data
 from ..model.fixtures import SHAKER_FORCE_RATING_N, SHAKER_STROKE_PEAK_M
 from .excitation import BurstRandom, Multisine, SteppedSine, Sweep
 from .labels import find, input_weights
-from .linear import linearize_at_rest, transfer
+from .linear import linearize_at_rest, load_cell_force_rows, transfer
 
-__all__ = ["coil_peak_n", "check_coil_rating", "check_predicted_limits", "wire_pretension_n"]
+__all__ = [
+    "coil_peak_n",
+    "check_coil_rating",
+    "check_predicted_limits",
+    "drive_capacity_n",
+    "predicted_drive_n",
+    "wire_pretension_n",
+]
 
 
 def _down(x: float) -> str:
@@ -38,9 +47,12 @@ def _down(x: float) -> str:
     return f"{math.floor(x / scale) * scale:.4g}"
 
 
-def coil_peak_n(excitation, timestep_s: float) -> float:
+def coil_peak_n(excitation, timestep_s: float) -> float | None:
     """The largest coil force (N) the excitation commands: a stepped sine's or a sweep's
-    amplitude, a multisine's or a burst random's largest sample (their level is an RMS)."""
+    amplitude, a multisine's or a burst random's largest sample (their level is an RMS); None
+    for a force-controlled stepped sine, whose drive depends on what the shaker drives."""
+    if isinstance(excitation, SteppedSine) and excitation.control == "force":
+        return None
     if isinstance(excitation, (SteppedSine, Sweep)):
         return float(excitation.level_n)
     if isinstance(excitation, Multisine):
@@ -51,9 +63,10 @@ def coil_peak_n(excitation, timestep_s: float) -> float:
 
 
 def check_coil_rating(excitation, timestep_s: float, label: str) -> None:
-    """`InvalidTestError` if the excitation asks the coil for more than its rating."""
+    """`InvalidTestError` if the excitation asks the coil for more than its rating (a
+    force-controlled stepped sine is checked on its predicted drive, `check_predicted_limits`)."""
     peak = coil_peak_n(excitation, timestep_s)
-    if peak > SHAKER_FORCE_RATING_N:
+    if peak is not None and peak > SHAKER_FORCE_RATING_N:
         what = (
             "amplitude"
             if isinstance(excitation, (SteppedSine, Sweep))
@@ -75,6 +88,50 @@ def wire_pretension_n(model: mujoco.MjModel) -> float | None:
         model.tendon_stiffness[t]
         * (settled_data(model).ten_length[t] - model.tendon_lengthspring[t, 1])
     )
+
+
+def predicted_drive_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndarray:
+    """The coil drive amplitude (N) on each line of a stepped sine through the shaker: its
+    level, or under force control the drive that puts the level through the load cell by the
+    stuck linearisation (the stepped sine itself corrects it as it runs)."""
+    if excitation.control != "force":
+        return np.full(excitation.frequency_hz.size, excitation.level_n)
+    d0 = settled_data(model)
+    ss = linearize_at_rest(model, d0)
+    rows, weights = load_cell_force_rows(model, d0)
+    force = (
+        transfer(ss, excitation.frequency_hz, rows, np.arange(model.nu))
+        @ input_weights(model, d0, "shaker")
+    ) @ weights
+    return excitation.level_n / np.abs(force)
+
+
+#: The share of the predicted capacity a force-controlled line held at the hardware's limit
+#: is driven at (the stuck linearisation leaves out sliding and the tire's nonlinearity).
+HOLD_MARGIN = 0.9
+
+
+def drive_capacity_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndarray:
+    """The largest coil drive amplitude (N) on each line of a stepped sine through the shaker
+    that the hardware carries, by the stuck linearisation: the coil's rating, the armature's
+    stroke about its settled place, the wire's pretension."""
+    f, swing = _swing_per_n(model, excitation)
+    capacity = np.full(f.size, SHAKER_FORCE_RATING_N)
+    d0 = settled_data(model)
+    if "armature" in swing:
+        q0 = float(
+            d0.sensordata[
+                model.sensor_adr[find(model, mujoco.mjtObj.mjOBJ_SENSOR, "shaker/q:armature")]
+            ]
+        )
+        capacity = np.minimum(
+            capacity, (SHAKER_STROKE_PEAK_M - abs(q0)) / np.abs(swing["armature"])
+        )
+    if "wire" in swing:
+        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+        stretch = float(d0.ten_length[t] - model.tendon_lengthspring[t, 1])
+        capacity = np.minimum(capacity, stretch / np.abs(swing["wire"]))
+    return capacity
 
 
 def _swing_per_n(model, excitation) -> tuple[np.ndarray, dict]:
@@ -103,16 +160,33 @@ def _swing_per_n(model, excitation) -> tuple[np.ndarray, dict]:
 def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> None:
     """`InvalidTestError` if the stuck linearisation predicts the armature past its stroke or
     the wire slack on a line of a stepped sine (or over a multisine's period) driven through
-    the shaker; other excitations are left to the time-domain checks."""
+    the shaker, or a force-controlled stepped sine's coil drive above its rating; other
+    excitations are left to the time-domain checks."""
     if not isinstance(excitation, (SteppedSine, Multisine)):
         return
+    if (
+        isinstance(excitation, SteppedSine)
+        and excitation.control == "force"
+        and excitation.at_limit == "hold"
+    ):
+        return  # its controller holds each line within what the hardware carries
+    level = excitation.level_n
+    if isinstance(excitation, SteppedSine):
+        drive = predicted_drive_n(model, excitation)
+        k = int(np.argmax(drive))
+        if drive[k] > SHAKER_FORCE_RATING_N:
+            raise InvalidTestError(
+                f"{label}: holding {level:g} N at the load cell takes a coil force of {drive[k]:.0f} N on "
+                f"the {excitation.frequency_hz[k]:g} Hz line (predicted by the stuck linearisation), above the "
+                f"VG-100's {SHAKER_FORCE_RATING_N:.0f} N rating; lower the level to at most "
+                f"{_down(level * SHAKER_FORCE_RATING_N / float(drive[k]))} N"
+            )
     f, swing = _swing_per_n(model, excitation)
     if not swing:
         return
     d0 = settled_data(model)
-    level = excitation.level_n
     if isinstance(excitation, SteppedSine):
-        peak = {name: level * np.abs(h) for name, h in swing.items()}  # amplitude per line
+        peak = {name: drive * np.abs(h) for name, h in swing.items()}  # amplitude per line
     else:  # the periodic steady state over one period, by the bins' responses
         period = excitation.period(model.opt.timestep)
         n = period.size

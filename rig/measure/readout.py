@@ -66,6 +66,26 @@ class SensorNoise:
             acceleration_rms_m_per_s2=ACCELEROMETER_RESOLUTION_M_PER_S2 * scale,
         )
 
+    def applied(
+        self, y: np.ndarray, force: np.ndarray, dt: float, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """A record's responses ``y`` (n, n_out) and force (n,) with this noise added: the
+        response's own white noise, the accelerometer's white noise integrated twice over the
+        record (its spectrum divided by -omega^2, the mean left out: what a response read as
+        acceleration carries at every frequency of a broadband test) and the load cell's."""
+        y = y + self.response_rms * rng.standard_normal(y.shape)
+        if self.acceleration_rms_m_per_s2 > 0:
+            n = y.shape[0]
+            spectrum = np.fft.rfft(
+                self.acceleration_rms_m_per_s2 * rng.standard_normal(y.shape), axis=0
+            )
+            omega = 2 * np.pi * np.fft.rfftfreq(n, dt)
+            spectrum[0] = 0.0
+            spectrum[1:] /= -(omega[1:, None] ** 2) if y.ndim == 2 else -(omega[1:] ** 2)
+            y = y + np.fft.irfft(spectrum, n, axis=0)
+        force = force + self.force_rms_n * rng.standard_normal(force.shape)
+        return y, force
+
     def block(self) -> dict:
         """What a summary.json says of the noise."""
         return {

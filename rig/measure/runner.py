@@ -80,6 +80,7 @@ def multisine(
     realizations: int = 1,
     nthread: int | None = None,
     record: dict | None = None,
+    noise: SensorNoise | None = None,
 ) -> tuple[fbs.FRF, np.ndarray]:
     """Periodic multisine FRF (H1 at the excited bins, leakage-free) and its coherence.
 
@@ -90,7 +91,9 @@ def multisine(
     nonlinear (frictional) rig, whose coherence then falls where the distortion is, as
     Pintelon and Schoukens measure it. Returns ``(FRF, coherence (n_freq, n_out))``. Driving the
     shaker (``input="shaker"``) the force is the load-cell reading. A ``record`` dict receives
-    the first realisation's measured periods (see `Readout.keep`).
+    the first realisation's measured periods (see `Readout.keep`). ``noise`` adds the sensors'
+    noise to each realisation's measured periods (`SensorNoise.applied`, seeded per
+    realisation).
     """
     for name, value, least in (
         ("settle_periods", settle_periods, 0),
@@ -120,6 +123,8 @@ def multisine(
     parts = []
     for r in range(realizations):
         y, force = readout.time_series(sensordata[r, keep], commands[r, keep])
+        if noise is not None:
+            y, force = noise.applied(y, force, dt, np.random.default_rng([noise.seed, r]))
         if r == 0:
             readout.keep(record, state[0, keep], y, force, dt, first_step=settle_periods * n)
         parts.append(periodic_spectra(force, y, dt, period_samples=n).at(excitation.bins()))
@@ -203,9 +208,7 @@ def transient(
     y, force = readout.time_series(sensordata[0], x)
     _warn_if_still_ringing(y, dt, excitation)
     if noise is not None:
-        rng = np.random.default_rng(noise.seed)
-        y = y + noise.response_rms * rng.standard_normal(y.shape)
-        force = force + noise.force_rms_n * rng.standard_normal(force.shape)
+        y, force = noise.applied(y, force, dt, np.random.default_rng(noise.seed))
     readout.keep(record, state[0], y, force, dt)
     if isinstance(excitation, BurstRandom):
         n = int(round(excitation.frame_s / dt))

@@ -45,6 +45,7 @@ from ..progress import Progress
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
 from .labels import input_weights
+from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n
 from .linear import linearize_at_rest, transfer
 from .quasilinear import friction_loops, harmonic_balance
 from .readout import (
@@ -59,7 +60,20 @@ from .readout import (
 __all__ = ["stepped_sine", "SteppedSineResult", "LineResult", "DIAGNOSTICS"]
 
 #: Per-line diagnostics a stepped sine reports (record and checkpoint keys).
-DIAGNOSTICS = ("cycles", "cycle_change", "remaining_change", "converged", "coherence")
+DIAGNOSTICS = (
+    "cycles",
+    "cycle_change",
+    "remaining_change",
+    "converged",
+    "coherence",
+    "drive_n",
+    "force_n",
+    "drive_history_n",
+    "drive_limited",
+)
+#: Fixed-point iterations of the predicted coil drive of a force-controlled line of a model with
+#: friction elements (its quasi-linear load-cell force depends on the drive).
+DRIVE_PREDICTION_ITERATIONS = 8
 #: A mode counts for the settling decay if it is at least this coupled to the test's input and
 #: outputs (relative to the most coupled mode); modes the drive cannot excite (a free wheel's
 #: neutral roll, by symmetry) do not hold a line back.
@@ -91,6 +105,10 @@ class LineResult:
     coherence: (
         np.ndarray
     )  # (n_out,) the share of force and response that is the fundamental (`sine_power_fraction`)
+    drive_n: float  # the coil drive's (or the actuator's) amplitude it was measured at
+    force_n: float  # the fundamental's amplitude of the force it was measured with (N)
+    drive_history_n: np.ndarray  # (max_corrections + 1,) each drive tried, NaN after the last
+    drive_limited: bool  # measured at the drive the hardware carries, below the level's
 
 
 def _frf_of(y: np.ndarray, force: np.ndarray, f_hz: float, dt: float) -> np.ndarray:
@@ -163,7 +181,22 @@ class _Plan:
         self.state0 = initial_state(model, d0)
         ss = linearize_at_rest(model, d0)
         self.decay_per_s = self._slowest_decay(ss, label)
-        self.starts = self._steady_states(d0, ss) if warm_start else None
+        #: whether each line's drive is corrected until the load cell reads the level
+        self.controlled = self.shaker and excitation.control == "force" and excitation.level_n > 0
+        loops = friction_loops(model, d0)
+        #: each line's first drive amplitude (N): the level, or under force control the drive
+        #: the model predicts for it
+        self.drive = np.full(excitation.frequency_hz.size, excitation.level_n)
+        #: each line's largest drive (N): what the hardware carries, where the controller holds it
+        self.cap = np.full(excitation.frequency_hz.size, np.inf)
+        if self.controlled:
+            self.drive = self._predicted_drive(ss, loops)
+            if excitation.at_limit == "refuse":
+                check_predicted_limits(model, excitation, label)
+            else:
+                self.cap = HOLD_MARGIN * drive_capacity_n(model, excitation)
+                self.drive = np.minimum(self.drive, self.cap)
+        self.starts = self._steady_states(d0, ss, loops) if warm_start else None
         #: per output: the peak of the stuck linearisation's FRF, the scale of a line's cycle-to-cycle change
         self.scale = np.abs(self._stuck_frf(ss, self._scale_frequencies(ss))).max(axis=0)
         #: the outputs whose change says when a line has settled (all, unless ``settle_on`` names some)
@@ -223,10 +256,44 @@ class _Plan:
         raw = transfer(ss, frequency_hz, self.readout.rows, cols) @ self.weights  # (n_freq, n_rows)
         return np.array([self._mapped_frf(r) for r in raw])
 
-    def _steady_states(self, d0, ss) -> list[np.ndarray]:
-        """Initial states on each line's linear steady state.
+    def _line_response(self, ss, loops, f_hz: float, drive_n: float) -> np.ndarray:
+        """The complex state amplitude of a line's steady state at a drive amplitude: the stuck
+        linearisation's, with the friction elements (if any) at their describing functions."""
+        z = np.exp(2j * np.pi * f_hz * self.dt)
+        resolvent = z * np.eye(ss.A.shape[0]) - ss.A
+        Bu = ss.B @ self.weights
+        U = -1j * drive_n
+        if not loops.names:
+            return np.linalg.solve(resolvent, Bu) * U
+        Xu, Xf = np.split(
+            np.linalg.solve(resolvent, np.column_stack([Bu, loops.columns])), [1], axis=1
+        )
+        G_du, G_df = (loops.rows @ Xu).T, (loops.rows @ Xf)[None]
+        _, _, force, _ = harmonic_balance(G_du, G_df, loops.elements, U)
+        return Xu[:, 0] * U + Xf @ force[0]
 
-        For ``u_k = level sin(w k T) = Re(U z^k)`` with ``U = -j level``, the discrete model's
+    def _load_cell_amplitude(self, ss, x: np.ndarray) -> float:
+        """The load-cell force amplitude of a steady state's complex amplitude ``x``."""
+        rows = self.readout.rows[self.readout.n_response_rows :]
+        return float(abs(self.readout.load_cell_weights @ (ss.C[rows] @ x)))
+
+    def _predicted_drive(self, ss, loops) -> np.ndarray:
+        """Each line's coil drive that puts the level through the load cell, as the model
+        predicts it (the stuck linearisation's; with friction elements, iterated on their
+        describing functions, whose force depends on the drive)."""
+        level = self.excitation.level_n
+        drive = np.empty(self.excitation.frequency_hz.size)
+        for k, f in enumerate(self.excitation.frequency_hz):
+            g = level
+            for _ in range(DRIVE_PREDICTION_ITERATIONS if loops.names else 1):
+                g *= level / self._load_cell_amplitude(ss, self._line_response(ss, loops, f, g))
+            drive[k] = g
+        return drive
+
+    def _steady_states(self, d0, ss, loops) -> list[np.ndarray]:
+        """Initial states on each line's linear steady state, at the line's first drive.
+
+        For ``u_k = a sin(w k T) = Re(U z^k)`` with ``U = -j a``, the discrete model's
         steady state is ``x_k = Re(X z^k)``, ``X = (z I - A)^-1 B U``; the run starts at
         ``x_0 = Re(X)`` about the equilibrium. The linearisation holds every dry-friction element
         stuck; a model with Iwan elements (`rig.model.friction`) has them fed back at their
@@ -236,24 +303,10 @@ class _Plan:
         settles out.
         """
         m, nv = self.model, self.model.nv
-        Bu = ss.B @ self.weights
-        U = -1j * self.excitation.level_n
-        loops = friction_loops(m, d0)
         work = mujoco.MjData(m)
         states = []
-        for f in self.excitation.frequency_hz:
-            z = np.exp(2j * np.pi * f * self.dt)
-            resolvent = z * np.eye(ss.A.shape[0]) - ss.A
-            if loops.names:
-                Xu, Xf = np.split(
-                    np.linalg.solve(resolvent, np.column_stack([Bu, loops.columns])), [1], axis=1
-                )
-                G_du, G_df = (loops.rows @ Xu).T, (loops.rows @ Xf)[None]
-                _, _, force, _ = harmonic_balance(G_du, G_df, loops.elements, U)
-                dx = (Xu[:, 0] * U + Xf @ force[0]).real
-            else:
-                X = np.linalg.solve(resolvent, Bu)  # per unit drive
-                dx = (X * U).real
+        for f, drive in zip(self.excitation.frequency_hz, self.drive, strict=True):
+            dx = self._line_response(ss, loops, f, drive).real
             work.qpos[:] = d0.qpos
             mujoco.mj_integratePos(m, work.qpos, dx[:nv], 1.0)
             work.qvel[:] = dx[nv : 2 * nv]
@@ -305,6 +358,9 @@ class _Plan:
         halves, chunk = 0, need
         ys, forces = [], []  # the line's mapped samples, chunk by chunk
         change = remaining = math.inf
+        drive = float(self.drive[k])
+        history = [drive]
+        since = 0  # half cycles run when the drive last changed: the settling is judged after it
 
         def window(cycles_from: float, cycles_to: float) -> tuple[np.ndarray, np.ndarray]:
             a, b = exc.cycle_start(f, dt, cycles_from), exc.cycle_start(f, dt, cycles_to)
@@ -318,7 +374,7 @@ class _Plan:
                 exc.cycle_start(f, dt, halves / 2),
                 exc.cycle_start(f, dt, (halves + n_new) / 2),
             )
-            command = exc.force(f, dt, first, last - first)
+            command = exc.force(f, dt, first, last - first, drive)
             control = (command[:, None] * self.weights[None, :])[None]
             states, sensordata = mujoco.rollout.rollout(
                 self.model, data, state[None], control, initial_warmstart=warmstart
@@ -357,7 +413,7 @@ class _Plan:
             state = states[0, -1]
             halves += n_new
             end = halves / 2  # cycles run
-            if halves >= need:
+            if halves - since >= need:
                 latest, earlier = (
                     _frf_of(*window(end - 1, end), f, dt),
                     _frf_of(*window(end - 1.5, end - 0.5), f, dt),
@@ -365,10 +421,16 @@ class _Plan:
                 change = float(np.max((np.abs(latest - earlier) / self.scale)[self.judged]))
                 remaining = change * self.extrapolation(f)
                 if remaining <= exc.tolerance:
-                    break
+                    corrected = self._corrected_drive(drive, window(end - 1, end)[1], k, label)
+                    if corrected is None or len(history) > exc.max_corrections or halves >= cap:
+                        break
+                    drive, since, chunk = corrected, halves, need  # settle again at the new drive
+                    history.append(drive)
+                    change = remaining = math.inf
+                    continue
             if halves >= cap:
                 break
-            chunk = max(1, halves // 2)  # grow the line by half its length
+            chunk = max(1, (halves - since) // 2)  # grow the line by half its length at this drive
         end = halves / 2
         y_m, force_m = window(end - exc.measure_cycles, end)
         if noise is not None:
@@ -383,6 +445,8 @@ class _Plan:
                 ) ** 2 * rng.standard_normal(y_m.shape)
         n_last = window(end - 1, end)[1].size
         fraction = sine_power_fraction(np.column_stack([y_m, force_m]), dt, f)
+        drives = np.full(exc.max_corrections + 1, np.nan)
+        drives[: len(history)] = history
         return LineResult(
             k,
             _frf_of(y_m, force_m, f, dt),
@@ -392,7 +456,30 @@ class _Plan:
             remaining,
             bool(remaining <= exc.tolerance),
             fraction[:-1] * fraction[-1],
+            drive,
+            float(abs(sine_fit(force_m[:, None], dt, f)[0])),
+            drives,
+            bool(drive >= self.cap[k]),
         )
+
+    def _corrected_drive(self, drive: float, force: np.ndarray, k: int, label: str) -> float | None:
+        """Under force control, the drive that brings the last cycle's load-cell force (its
+        fundamental) to the level, within the line's cap, if it is off by more than the
+        tolerance and can still change; else None."""
+        if not self.controlled:
+            return None
+        f_hz = float(self.excitation.frequency_hz[k])
+        measured = float(abs(sine_fit(force[:, None], self.dt, f_hz)[0]))
+        level = self.excitation.level_n
+        if measured > 0 and abs(measured / level - 1.0) <= self.excitation.force_tolerance:
+            return None
+        if measured <= 0:
+            raise InvalidTestError(
+                f"{label}: the load cell reads no force on the {f_hz:g} Hz line: force control cannot hold "
+                f"{level:g} N; check the stinger or wire"
+            )
+        corrected = min(drive * level / measured, float(self.cap[k]))
+        return None if corrected == drive else corrected
 
 
 def _fingerprint(model, excitation, input, outputs, noise, warm_start, settle_on=None) -> str:
@@ -428,8 +515,12 @@ class SteppedSineResult:
     one half a period before it), ``remaining_change`` (that change extrapolated over the slowest
     decay, ``decay_per_s``), ``converged`` and ``coherence`` (n_lines, n_out): the product of the
     force's and the response's shares of their power that is the fundamental, over the measured
-    cycles (1 for a clean line; noise and distortion lower it). ``background_steps``: the steps
-    of the undriven run, simulated once for all lines."""
+    cycles (1 for a clean line; noise and distortion lower it); ``drive_n``, the drive amplitude
+    each line was measured at, ``force_n`` the amplitude of the force it was measured with (the
+    load cell's fundamental, noise included), ``drive_history_n`` (n_lines, max_corrections + 1)
+    every drive a force-controlled line tried, NaN after its last, ``drive_limited`` whether a
+    line was held at the drive the hardware carries (its force below the level). ``background_steps``: the
+    steps of the undriven run, simulated once for all lines."""
 
     frf: fbs.FRF
     last_cycles: dict
@@ -442,6 +533,10 @@ class SteppedSineResult:
     remaining_change: np.ndarray
     converged: np.ndarray
     coherence: np.ndarray
+    drive_n: np.ndarray
+    force_n: np.ndarray
+    drive_history_n: np.ndarray
+    drive_limited: np.ndarray
 
     @property
     def diagnostics(self) -> dict:
@@ -452,7 +547,7 @@ class SteppedSineResult:
 class _Lines:
     """The lines of one test as they finish: FRF entries, last cycles and diagnostics, by index."""
 
-    def __init__(self, n: int, n_out: int):
+    def __init__(self, n: int, n_out: int, corrections: int):
         self.H = np.zeros((n, n_out, 1), dtype=complex)
         self.done = np.zeros(n, dtype=bool)
         self.last_cycles: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -462,6 +557,10 @@ class _Lines:
             "remaining_change": np.full(n, np.nan),
             "converged": np.zeros(n, bool),
             "coherence": np.full((n, n_out), np.nan),
+            "drive_n": np.full(n, np.nan),
+            "force_n": np.full(n, np.nan),
+            "drive_history_n": np.full((n, corrections + 1), np.nan),
+            "drive_limited": np.zeros(n, bool),
         }
 
     def store(self, r: LineResult) -> None:
@@ -475,7 +574,7 @@ class _Lines:
         """The finished lines of a checkpoint (`rig.io.store.read_checkpoint`'s tuple)."""
         self.H[:], self.done[:], self.last_cycles, saved = previous
         for key in DIAGNOSTICS:
-            if key in saved:
+            if key in saved and saved[key].shape == self.diagnostics[key].shape:
                 self.diagnostics[key][:] = saved[key]
 
 
@@ -575,6 +674,36 @@ def _run_lines(
             checkpoint.save(lines, failure)
 
 
+def _warn_off_level(
+    excitation: SteppedSine, force_n: np.ndarray, limited: np.ndarray, label: str
+) -> None:
+    """One warning naming the force-controlled lines held at the hardware's limit, and one for
+    those whose force missed the level after every correction, if any."""
+    lines = excitation.frequency_hz
+
+    def shown(which):
+        return ", ".join(f"{lines[k]:g}" for k in which[:8]) + (" ..." if which.size > 8 else "")
+
+    held = np.flatnonzero(limited)
+    if held.size:
+        warnings.warn(
+            f"{label}: {held.size} of {lines.size} lines were held at the drive the shaker and the "
+            f"stinger or wire carry, below {excitation.level_n:g} N at the load cell (down to "
+            f"{float(np.nanmin(force_n[held])):.3g} N): {shown(held)} Hz",
+            stacklevel=3,
+        )
+    error = np.abs(force_n / excitation.level_n - 1.0)
+    off = np.flatnonzero((error > excitation.force_tolerance) & ~limited)
+    if off.size:
+        warnings.warn(
+            f"{label}: on {off.size} of {lines.size} lines the load-cell force missed "
+            f"{excitation.level_n:g} N by more than {100 * excitation.force_tolerance:g} % after "
+            f"{excitation.max_corrections} corrections: {shown(off)} Hz; largest miss "
+            f"{100 * float(np.nanmax(error[off])):.1f} %",
+            stacklevel=3,
+        )
+
+
 def _warn_unsettled(
     excitation: SteppedSine, converged: np.ndarray, remaining: np.ndarray, label: str
 ) -> None:
@@ -645,7 +774,7 @@ def stepped_sine(
             )
     plan = _Plan(model, excitation, input, outputs, warm_start, label, settle_on)
     frequency_hz = excitation.frequency_hz
-    lines = _Lines(frequency_hz.size, len(outputs))
+    lines = _Lines(frequency_hz.size, len(outputs), excitation.max_corrections)
     keeper = None
     if checkpoint is not None:
         keeper = _Checkpoint(
@@ -663,6 +792,8 @@ def stepped_sine(
     _run_lines(plan, lines, nthread or max(1, os.cpu_count() or 1), noise, label, bar, keeper)
     d = lines.diagnostics
     _warn_unsettled(excitation, d["converged"], d["remaining_change"], label)
+    if plan.controlled:
+        _warn_off_level(excitation, d["force_n"], d["drive_limited"], label)
     frf = fbs.FRF(frequency_hz, lines.H, outputs, [plan.readout.input_label], "receptance").to(
         quantity
     )

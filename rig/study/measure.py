@@ -144,6 +144,7 @@ class Measurement:
                 "method": "linear",
                 "friction": False,
                 "level_n": None,
+                "control": None,
                 "df_hz": None,
                 "noise": None,
             }
@@ -156,6 +157,8 @@ class Measurement:
             "method": "shaker",
             "friction": True,
             "level_n": self.level_n,
+            "control": "force: the load-cell force amplitude held at level_n on every line, or at "
+            "90 % of the drive the shaker and the stinger or wire carry where that is less",
             "df_hz": self.df_hz,
             "measure_cycles": self.measure_cycles if self.noise else 1,
             "full_interface_df_hz": self.full_interface_df_hz,
@@ -203,7 +206,12 @@ class Bench:
         df = float(np.diff(f).mean()) if f.size > 1 else self.measurement.df_hz
         cycles = self.measurement.measure_cycles if noisy and self.measurement.noise else 1
         exc = SteppedSine(
-            float(f[0]), float(f[-1]), df, self.measurement.level_n, measure_cycles=cycles
+            float(f[0]),
+            float(f[-1]),
+            df,
+            self.measurement.level_n,
+            measure_cycles=cycles,
+            at_limit="hold",  # a soft fixture's lowest lines at what the shaker carries
         )
         if exc.frequency_hz.size != f.size or not np.allclose(
             exc.frequency_hz, f, rtol=0, atol=1e-9

@@ -1,0 +1,48 @@
+"""Sensor noise on `rig run` (``--noise datasheet``) and in broadband records."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rig.cli import main
+from rig.io.store import read_frfs
+from rig.measure.readout import SensorNoise
+
+
+def test_an_accelerometers_noise_in_a_broadband_record_is_white_in_acceleration():
+    """Read as displacement, the accelerometer's white noise is its double integral: times
+    -omega^2 its spectrum is flat (the same power per bin at 10 and at 100 Hz), and the load
+    cell's noise has the datasheet's RMS."""
+    dt, n = 2.5e-4, 2**16
+    noise = SensorNoise(force_rms_n=0.01, acceleration_rms_m_per_s2=0.3, seed=4)
+    y, force = noise.applied(np.zeros((n, 2)), np.zeros(n), dt, np.random.default_rng(4))
+    f = np.fft.rfftfreq(n, dt)
+    accel = -((2 * np.pi * f[:, None]) ** 2) * np.fft.rfft(y, axis=0)
+    low = np.mean(np.abs(accel[(f > 5) & (f < 15)]) ** 2)
+    high = np.mean(np.abs(accel[(f > 95) & (f < 105)]) ** 2)
+    assert 0.8 < low / high < 1.25
+    np.testing.assert_allclose(np.sqrt(low / n), 0.3, rtol=0.15)
+    np.testing.assert_allclose(force.std(), 0.01, rtol=0.05)
+
+
+def test_rig_run_adds_the_datasheet_noise_seeded_and_only_when_asked(tmp_path):
+    argv = "run tire_only --excitation multisine --f-min 20 --f-max 60 --df 2"
+    argv = argv.split()
+    files = {}
+    for name, extra in (
+        ("clean", []),
+        ("noisy", ["--noise", "datasheet"]),
+        ("again", ["--noise", "datasheet"]),
+        ("other", ["--noise", "datasheet", "--seed", "1"]),
+    ):
+        out = tmp_path / f"{name}.h5"
+        assert main(argv + extra + ["--out", str(out), "--level", "0.01"]) == 0
+        (files[name],) = read_frfs(out).values()
+    clean, noisy = files["clean"], files["noisy"]
+    assert np.all(clean.coherence > 0.999999)
+    assert noisy.coherence.min() < clean.coherence.min()
+    np.testing.assert_array_equal(noisy.frf.H, files["again"].frf.H)  # bit for bit
+    assert not np.array_equal(noisy.frf.H, files["other"].frf.H)
+    np.testing.assert_allclose(noisy.frf.H, clean.frf.H, rtol=0.2)  # small next to the signal
+    assert noisy.provenance["parameters"]["noise"] == "datasheet"
+    assert "noise" not in clean.provenance["parameters"]
