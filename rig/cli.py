@@ -5,8 +5,10 @@
     rig run CONFIG [--option k=v ...] --excitation stepped-sine|multisine|sweep|random
             --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S] [--tail-s T]
             [--open-loop] [--noise none|datasheet] [--rerun FILE.rrd] [--spawn] [--resume]
-    rig show FILE.h5 [--png FILE.png | --no-png] [--force] [--unsettled]
+    rig show FILE.h5 [FILE.h5 ...] [--png FILE.png | --no-png] [--force] [--unsettled]
     rig export FILE.h5 --uff FILE.uff
+    rig decouple ASSEMBLED.h5 KNOWN.h5 [--interface hub:z ...] [--method dual|primal|hybrid|inverse] --out OTHER.h5
+    rig couple A.h5 B.h5 [...] [--interface hub:z ...] --out COUPLED.h5
     rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
 
 Bad input exits with status 2 and one line naming the bad value, before any model is built:
@@ -602,8 +604,26 @@ def cmd_show(args) -> int:
     from .io.store import read_frfs
     from .study.report import Curve, bode_figure
 
-    groups = read_frfs(args.file, unfinished=True)
-    png = None if args.no_png else args.png if args.png is not None else _default_png(args.file)
+    files = args.file
+    if len(set(map(str, files))) != len(files):
+        raise UsageError("rig show: a file is named twice")
+    several = len(files) > 1
+    groups = {}
+    for file in files:  # every file read (and refused, naming it) before anything is drawn
+        for name, item in read_frfs(file, unfinished=True).items():
+            groups[f"{file.stem}/{name}" if several else name] = item
+    quantities = sorted({item.frf.quantity for item in groups.values()})
+    if len(quantities) > 1:
+        raise UsageError(
+            f"rig show: the groups hold different quantities ({', '.join(quantities)}); "
+            "one figure draws one: show them apart"
+        )
+    default = (
+        _default_png(files[0])
+        if not several
+        else files[0].with_name(f"{files[0].stem}_overlay.png")
+    )
+    png = None if args.no_png else args.png if args.png is not None else default
     _check_writable(png, "--png")
     kept = None
     if png is not None and png.exists() and not args.force:
@@ -613,7 +633,8 @@ def cmd_show(args) -> int:
             )
         png, kept = None, png  # the table still; the figure is left as it is
     curves, notes = [], []
-    print(f"{'group':18s} {'output':12s} {'input':9s} peaks (Hz, dB)")
+    width = max(18, *(len(n) + 1 for n in groups))
+    print(f"{'group':{width}s} {'output':12s} {'input':9s} peaks (Hz, dB)")
     for name, item in groups.items():
         frf = item.frf
         f = frf.frequency_hz
@@ -644,7 +665,7 @@ def cmd_show(args) -> int:
                     listed.append(
                         f"{p.frequency_hz:.2f} ({p.magnitude_db:.1f}){'*' if on_unsettled else ''}"
                     )
-                print(f"{name:18s} {out:12s} {inp:9s} {', '.join(listed) or '-'}")
+                print(f"{name:{width}s} {out:12s} {inp:9s} {', '.join(listed) or '-'}")
                 label = f"{name} {out}/{inp}" + (
                     "" if item.state == "finished" else f" ({item.state}: {f.size} lines)"
                 )
@@ -655,6 +676,7 @@ def cmd_show(args) -> int:
                         label,
                         "-" if item.state == "finished" else ".-",
                         unsettled if unsettled.any() else None,
+                        None if item.coherence is None else item.coherence[:, i, j],
                     )
                 )
     for note in notes:
@@ -670,7 +692,7 @@ def cmd_show(args) -> int:
         bode_figure(
             png,
             curves,
-            title=f"{args.file.name}: {', '.join(outs)} per {', '.join(ins)}",
+            title=f"{', '.join(f.name for f in files)}: {', '.join(outs)} per {', '.join(ins)}",
             ylabel=first.quantity,
         )
     except OSError as err:
@@ -687,6 +709,104 @@ def cmd_export(args) -> int:
         raise UsageError(f"--uff {args.uff} exists; --force overwrites it")
     n = export_uff(args.file, args.uff)
     print(f"wrote {args.uff}: {n} UFF58 records")
+    return 0
+
+
+def _substructure(path: Path, group: str | None, interface: list[str], what: str):
+    """The FRF of one file's group on the interface DOFs (outputs and inputs), and the group
+    named: the only one (an H2 estimate beside its H1 aside) unless ``group`` names it."""
+    import hashlib
+
+    from .io.store import read_frfs
+
+    groups = read_frfs(path)
+    names = [n for n in groups if not n.endswith("_H2")] if group is None else [group]
+    if group is not None and group not in groups:
+        raise UsageError(f"{what} {path} has no group {group!r}; it has {', '.join(groups)}")
+    if len(names) != 1:
+        raise UsageError(
+            f"{what} {path} holds {len(names)} FRFs ({', '.join(names)}); name one with "
+            f"--{what.split()[0]}-group"
+        )
+    name = names[0]
+    frf = groups[name].frf
+    missing = [d for d in interface if d not in frf.outputs or d not in frf.inputs]
+    if missing:
+        raise UsageError(
+            f"{what} {path}: the interface DOF {missing[0]} is not both an output and an input of "
+            f"{name} (outputs {', '.join(frf.outputs)}; inputs {', '.join(frf.inputs)})"
+        )
+    about = {
+        "file": str(path),
+        "group": name,
+        "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+    }
+    return frf.select(interface, interface), about
+
+
+def _substructuring_out(args, groups: dict) -> None:
+    from .io.store import write_frfs
+
+    write_frfs(args.out, groups)
+    print(f"wrote {args.out}")
+
+
+def _check_out(args) -> None:
+    _check_writable(args.out, "--out")
+    if args.out.exists() and not args.force:
+        raise UsageError(f"--out {args.out} exists; --force overwrites it")
+
+
+def cmd_decouple(args) -> int:
+    """The other subsystem of an assembly from the assembled and the known subsystem's files,
+    on the interface DOFs (`fbs.decouple`)."""
+    from .io.store import StoredFRF, provenance
+
+    _check_out(args)
+    interface = list(dict.fromkeys(args.interface))
+    assembled, a_about = _substructure(
+        args.assembled, args.assembled_group, interface, "assembled file"
+    )
+    known, k_about = _substructure(args.known, args.known_group, interface, "known file")
+    known = known.to(assembled.quantity)  # a factor of j omega: the same subsystem
+    other = fbs.decouple(assembled, known, interface=interface, method=args.method)
+    parameters = {
+        "command": "decouple",
+        "assembled": a_about,
+        "known": k_about,
+        "interface": interface,
+        "method": args.method,
+    }
+    estimator = (
+        f"decoupled (fbs.decouple, {args.method}) from {a_about['group']} and {k_about['group']}"
+    )
+    _substructuring_out(
+        args,
+        {"decoupled": StoredFRF(other, provenance=provenance(parameters), estimator=estimator)},
+    )
+    return 0
+
+
+def cmd_couple(args) -> int:
+    """The assembly of two or more subsystems' files coupled at the interface DOFs
+    (`fbs.couple`)."""
+    from .io.store import StoredFRF, provenance
+
+    _check_out(args)
+    interface = list(dict.fromkeys(args.interface))
+    parts = [_substructure(f, None, interface, f"file {k + 1}") for k, f in enumerate(args.files)]
+    quantity = parts[0][0].quantity
+    coupled = fbs.couple(*(frf.to(quantity) for frf, _ in parts), interface=interface)
+    parameters = {
+        "command": "couple",
+        "subsystems": [about for _, about in parts],
+        "interface": interface,
+    }
+    estimator = "coupled (fbs.couple, LM-FBS) from " + ", ".join(a["group"] for _, a in parts)
+    _substructuring_out(
+        args,
+        {"coupled": StoredFRF(coupled, provenance=provenance(parameters), estimator=estimator)},
+    )
     return 0
 
 
@@ -869,7 +989,13 @@ def _parser() -> argparse.ArgumentParser:
         "show",
         help="table of peaks and a Bode PNG of an FRF file (an unfinished one's finished lines too)",
     )
-    show.add_argument("file", type=Path)
+    show.add_argument(
+        "file",
+        type=Path,
+        nargs="+",
+        help="one FRF file, or several drawn over each other (groups named FILE/GROUP; the figure "
+        "FIRST_overlay.png unless --png)",
+    )
     show.add_argument(
         "--png",
         type=Path,
@@ -887,6 +1013,35 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("file", type=Path)
     export.add_argument("--uff", type=Path, required=True)
     export.add_argument("--force", action="store_true", help="overwrite --uff if it exists")
+    interface_help = (
+        "the interface DOFs (labels such as hub:z; default %(default)s): each file's FRF is taken "
+        "on them, as outputs and inputs"
+    )
+    decouple = sub.add_parser(
+        "decouple",
+        help="the other subsystem from the assembled and a known subsystem's FRF files (fbs.decouple)",
+    )
+    decouple.add_argument(
+        "assembled", type=Path, help="the assembly's FRF file (rig run, rig linear)"
+    )
+    decouple.add_argument("known", type=Path, help="the known subsystem's FRF file")
+    decouple.add_argument("--interface", nargs="+", default=["hub:z"], help=interface_help)
+    decouple.add_argument(
+        "--method", choices=fbs.METHODS, default="dual", help="decoupling (default %(default)s)"
+    )
+    decouple.add_argument(
+        "--assembled-group", help="the assembled file's group, if it holds several"
+    )
+    decouple.add_argument("--known-group", help="the known file's group, if it holds several")
+    decouple.add_argument("--out", type=Path, required=True, help="the FRF file to write (HDF5)")
+    decouple.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    couple = sub.add_parser(
+        "couple", help="the assembly of two or more subsystems' FRF files (fbs.couple, LM-FBS)"
+    )
+    couple.add_argument("files", type=Path, nargs="+", help="the subsystems' FRF files")
+    couple.add_argument("--interface", nargs="+", default=["hub:z"], help=interface_help)
+    couple.add_argument("--out", type=Path, required=True, help="the FRF file to write (HDF5)")
+    couple.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     sweep = sub.add_parser(
         "sweep", help="tire design sweep: many variants, predicted by FBS recoupling"
     )
@@ -927,6 +1082,8 @@ def main(argv: list[str] | None = None) -> int:
         "run": lambda a: cmd_run(a, argv),
         "show": cmd_show,
         "export": cmd_export,
+        "decouple": cmd_decouple,
+        "couple": cmd_couple,
         "sweep": cmd_sweep,
     }
     previous = terminate_as_interrupt()

@@ -53,6 +53,7 @@ class Curve:
     flagged: np.ndarray | None = (
         None  # lines to mark (a stepped sine's unsettled lines), drawn as x
     )
+    coherence: np.ndarray | None = None  # (n_freq,) 0-1, drawn in a third panel if any curve has it
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -229,11 +230,19 @@ def bode_axes(
     """The figure `bode_figure` saves: magnitude (dB, its reference in the label, at least
     `MIN_DB_SPAN` tall) and unwrapped phase (deg) against log frequency, with the seed's values
     ``marks`` (frequency Hz, label) drawn as dotted vertical lines and each curve's ``flagged``
-    lines as red x."""
+    lines as red x; a coherence panel below when any curve carries its coherence."""
     plt = pyplot()
     from matplotlib.ticker import FixedLocator, FuncFormatter, MultipleLocator, NullFormatter
 
-    fig, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.5), height_ratios=[2, 1])
+    with_coherence = any(c.coherence is not None for c in curves)
+    if with_coherence:
+        fig, (ax_m, ax_p, ax_c) = plt.subplots(
+            3, 1, sharex=True, figsize=(7.0, 7.0), height_ratios=[2, 1, 0.8]
+        )
+    else:
+        fig, (ax_m, ax_p) = plt.subplots(
+            2, 1, sharex=True, figsize=(7.0, 5.5), height_ratios=[2, 1]
+        )
     lows, highs = [], []
     flagged_said = False
     for c in curves:
@@ -242,6 +251,8 @@ def bode_axes(
         (line,) = ax_m.semilogx(c.frequency_hz, db, c.style, label=c.label)
         phase = np.degrees(np.unwrap(np.angle(c.response)))
         ax_p.semilogx(c.frequency_hz, phase, c.style, color=line.get_color())
+        if c.coherence is not None:
+            ax_c.semilogx(c.frequency_hz, c.coherence, c.style, color=line.get_color())
         if c.flagged is not None and np.any(c.flagged):
             k = np.flatnonzero(c.flagged)
             ax_m.semilogx(
@@ -269,7 +280,14 @@ def bode_axes(
     ax_m.set_title(title)
     ax_m.set_ylabel(db_label(ylabel))
     ax_p.set_ylabel("phase (deg, unwrapped)")
-    ax_p.set_xlabel("frequency (Hz)")
+    bottom = ax_p
+    if with_coherence:
+        ax_c.set_ylabel("coherence")
+        ax_c.set_ylim(-0.02, 1.02)
+        ax_c.grid(True, which="both", alpha=0.3)
+        ax_p.set_xlabel("")
+        bottom = ax_c
+    bottom.set_xlabel("frequency (Hz)")
     p_lo, p_hi = ax_p.get_ylim()
     if p_hi - p_lo < MIN_PHASE_SPAN_DEG:  # a nearly constant phase is drawn flat too
         mid = 0.5 * (p_lo + p_hi)
@@ -284,9 +302,9 @@ def bode_axes(
     f_lo = min(float(np.min(c.frequency_hz)) for c in curves)
     f_hi = max(float(np.max(c.frequency_hz)) for c in curves)
     ticks = [m * 10.0**e for e in range(-2, 5) for m in (1, 2, 5) if f_lo <= m * 10.0**e <= f_hi]
-    ax_p.xaxis.set_major_locator(FixedLocator(ticks))
-    ax_p.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
-    ax_p.xaxis.set_minor_formatter(NullFormatter())
+    bottom.xaxis.set_major_locator(FixedLocator(ticks))
+    bottom.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    bottom.xaxis.set_minor_formatter(NullFormatter())
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.3)
     ax_m.legend(loc="best", fontsize=8)
