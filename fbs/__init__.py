@@ -1,6 +1,7 @@
 """fbs: frequency based substructuring (coupling and decoupling of FRFs).
 
-Pure numpy/scipy; imports neither mujoco nor `rig`. See the seed's §2.1 for the theory.
+Pure numpy/scipy (`read_uff` imports pyuff when called); imports neither mujoco nor `rig`. See
+the seed's §2.1 for the theory.
 """
 
 from . import analytic
@@ -17,6 +18,7 @@ from .errors import (
 )
 from .frf import FRF, QUANTITIES, UNITS
 from .linalg import DEFAULT_RCOND, Diagnostics, truncated_pinv
+from .uff import read_uff, read_uff_coherence
 
 __version__ = "0.1.0"
 
@@ -31,6 +33,8 @@ __all__ = [
     "DEFAULT_RCOND",
     "Diagnostics",
     "truncated_pinv",
+    "read_uff",
+    "read_uff_coherence",
     "FBSError",
     "FrequencyAxisError",
     "InterfaceError",

@@ -7,6 +7,7 @@
             [--open-loop] [--noise none|datasheet] [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5 [FILE.h5 ...] [--png FILE.png | --no-png] [--force] [--unsettled]
     rig export FILE.h5 --uff FILE.uff
+    rig import FILE.uff --out FILE.h5
     rig decouple ASSEMBLED.h5 KNOWN.h5 [--interface hub:z ...] [--method dual|primal|hybrid|inverse] --out OTHER.h5
     rig couple A.h5 B.h5 [...] [--interface hub:z ...] --out COUPLED.h5
     rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
@@ -708,7 +709,39 @@ def cmd_export(args) -> int:
     if args.uff.exists() and not args.force:
         raise UsageError(f"--uff {args.uff} exists; --force overwrites it")
     n = export_uff(args.file, args.uff)
-    print(f"wrote {args.uff}: {n} UFF58 records")
+    print(f"wrote {args.uff}: {n} UFF records (units, geometry, FRFs and their coherence)")
+    return 0
+
+
+def cmd_import(args) -> int:
+    """A UFF58 file's FRFs (a real rig's, or another tool's) as an FRF file of this project:
+    nodes named by `rig.io.uff.UFF_NODES` where they match, the coherence records kept."""
+    import hashlib
+
+    from .io.store import StoredFRF, provenance
+    from .io.uff import UFF_NODES
+
+    _check_out(args)
+    nodes = {n: p for p, n in UFF_NODES.items()}
+    frfs = fbs.read_uff(args.file, nodes=nodes)
+    coherence = fbs.read_uff_coherence(args.file, frfs, nodes=nodes)
+    about = {
+        "command": "import",
+        "file": str(args.file),
+        "sha256": hashlib.sha256(args.file.read_bytes()).hexdigest(),
+    }
+    groups = {
+        name: StoredFRF(
+            frf,
+            coherence[name],
+            provenance({**about, "group": name}),
+            estimator=f"imported from UFF58 ({args.file.name})",
+        )
+        for name, frf in frfs.items()
+    }
+    _substructuring_out(args, groups)
+    for name, frf in frfs.items():
+        print(f"  {name}: {frf}")
     return 0
 
 
@@ -1013,6 +1046,12 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("file", type=Path)
     export.add_argument("--uff", type=Path, required=True)
     export.add_argument("--force", action="store_true", help="overwrite --uff if it exists")
+    imp = sub.add_parser(
+        "import", help="a UFF58 file's FRFs (and coherence) as an FRF file (fbs.read_uff)"
+    )
+    imp.add_argument("file", type=Path, help="the UFF file (ASCII or binary 58)")
+    imp.add_argument("--out", type=Path, required=True, help="the FRF file to write (HDF5)")
+    imp.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     interface_help = (
         "the interface DOFs (labels such as hub:z; default %(default)s): each file's FRF is taken "
         "on them, as outputs and inputs"
@@ -1083,6 +1122,7 @@ def main(argv: list[str] | None = None) -> int:
         "show": cmd_show,
         "export": cmd_export,
         "decouple": cmd_decouple,
+        "import": cmd_import,
         "couple": cmd_couple,
         "sweep": cmd_sweep,
     }

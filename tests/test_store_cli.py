@@ -268,7 +268,7 @@ def test_export_uff_round_trip(tmp_path):
     uff = tmp_path / "a.uff"
     assert main(["export", str(h5), "--uff", str(uff)]) == 0
     sets = pyuff.UFF(str(uff)).read_sets()
-    sets = sets if isinstance(sets, list) else [sets]
+    sets = [d for d in (sets if isinstance(sets, list) else [sets]) if d["type"] == 58]
     assert len(sets) == 4  # 2 outputs x 2 inputs
     first = sets[0]
     assert (first["rsp_node"], first["rsp_dir"], first["ref_node"], first["ref_dir"]) == (
@@ -537,7 +537,8 @@ def test_uff_nodes_are_the_same_in_every_file_and_read_back_by_pyuff(tmp_path):
             == 0
         )
         sets = pyuff.UFF(str(tmp_path / f"{name}.uff")).read_sets()
-        for k, rec in enumerate(sets if isinstance(sets, list) else [sets]):
+        frf_sets = [d for d in sets if d["type"] == 58 and d["func_type"] == 4]
+        for k, rec in enumerate(frf_sets):
             out = frf_.outputs[k]
             nodes.setdefault(out, set()).add((rec["rsp_node"], rec["rsp_dir"]))
             assert (rec["ref_node"], rec["ref_dir"]) == (UFF_NODES["hub"], 3)

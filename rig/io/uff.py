@@ -1,4 +1,6 @@
-"""UFF dataset 58 export (via pyuff), for Simcenter Testlab, MEscope, pyFBS and SDynPy users.
+"""UFF export (via pyuff), for Simcenter Testlab, MEscope, pyFBS and SDynPy users: units (164),
+the points' geometry (15, 82) and the FRFs and their coherence (58); `fbs.read_uff` reads the
+FRFs back.
 
 One function record per FRF entry: response node and direction from the output label, reference
 node and direction from the input label (``"<point>:<axis>"``). The node of a point is the same
@@ -20,7 +22,7 @@ import pyuff
 from ..errors import StoreError
 from .store import read_frfs
 
-__all__ = ["export_uff", "uff_node", "UFF_NODES"]
+__all__ = ["export_uff", "point_positions_m", "uff_node", "UFF_NODES"]
 
 _DIRECTION = {"x": 1, "y": 2, "z": 3, "rx": 4, "ry": 5, "rz": 6}
 #: UFF specific data types: response quantity of the ordinate, force for the denominator.
@@ -63,32 +65,148 @@ def _node_dir(label: str, nodes: dict) -> tuple[int, int]:
     return node, _DIRECTION[axis]
 
 
+#: Where each point sits (corner frame, m, the design pose): its site in the model files.
+_POINT_SITES = {
+    "hub": ("corner.xml", "hub"),
+    "unsprung": ("corner.xml", "acc_unsprung"),
+    "sprung": ("corner.xml", "acc_sprung"),
+    "plate": ("rig.xml", "acc_plate"),
+    **{
+        p: ("corner.xml", f"acc_{p}")
+        for p in (
+            "lca_chassis_front",
+            "lca_chassis_back",
+            "lca_hub_front",
+            "lca_hub_back",
+            "uca_chassis",
+            "uca_hub",
+        )
+    },
+}
+#: The wireframe between the points (UFF82 trace lines), drawn where both ends are in a file.
+_LINES = (
+    ("plate", "sprung"),
+    ("sprung", "lca_chassis_front"),
+    ("sprung", "lca_chassis_back"),
+    ("sprung", "uca_chassis"),
+    ("lca_chassis_front", "lca_hub_front"),
+    ("lca_chassis_back", "lca_hub_back"),
+    ("uca_chassis", "uca_hub"),
+    ("lca_hub_front", "unsprung"),
+    ("lca_hub_back", "unsprung"),
+    ("uca_hub", "unsprung"),
+    ("unsprung", "hub"),
+)
+#: SI units of each quantity's ordinate, with its (length, force) exponents (UFF58 records 10-11).
+_ORDINATE_UNITS = {
+    ("receptance", False): ("m", 1),
+    ("mobility", False): ("m/s", 1),
+    ("accelerance", False): ("m/s^2", 1),
+    ("receptance", True): ("rad", 0),
+    ("mobility", True): ("rad/s", 0),
+    ("accelerance", True): ("rad/s^2", 0),
+}
+_COHERENCE = 6
+
+
+def point_positions_m(points) -> dict[str, np.ndarray]:
+    """The design-pose position (corner frame, m) of each of ``points`` the model files place."""
+    from ..model.spec_tools import load_spec, site_pos
+
+    specs: dict = {}
+    out = {}
+    for p in points:
+        if p in _POINT_SITES:
+            file, site = _POINT_SITES[p]
+            spec = specs.setdefault(file, load_spec(file))
+            out[p] = np.asarray(site_pos(spec, site), float)
+    return out
+
+
+def _rotational(label: str) -> bool:
+    return label.rpartition(":")[2] in ("rx", "ry", "rz")
+
+
 def export_uff(h5_path: str | Path, uff_path: str | Path) -> int:
-    """Write every FRF entry of an FRF file as a UFF58 record; returns the number of records."""
+    """Write an FRF file as UFF: its units (dataset 164, SI), the geometry of its points (15:
+    nodes; 82: the wireframe), each FRF entry (58, function type 4; SI unit labels and
+    exponents, even abscissa where the lines are even, the estimator on ID line 5, H2 marked)
+    and each stored coherence (58, function type 6). Returns the number of records."""
     groups = read_frfs(h5_path)
     uff_path = Path(uff_path)
     if uff_path.exists():
         uff_path.unlink()
     out = pyuff.UFF(str(uff_path))
     nodes: dict[int, str] = {}
-    count = 0
+    for item in groups.values():  # every label's node first: a collision is refused before writing
+        for label in (*item.frf.outputs, *item.frf.inputs):
+            _node_dir(label, nodes)
+    out.write_sets(
+        pyuff.prepare_164(
+            units_code=1,
+            units_description="SI: meter, newton",
+            temp_mode=2,
+            length=1.0,
+            force=1.0,
+            temp=1.0,
+            temp_offset=273.15,
+        ),
+        mode="add",
+    )
+    count = 1
+    placed = point_positions_m(nodes.values())
+    if placed:
+        numbers = [n for n, p in nodes.items() if p in placed]
+        xyz = np.array([placed[nodes[n]] for n in numbers])
+        out.write_sets(
+            pyuff.prepare_15(
+                node_nums=numbers,
+                def_cs=[0] * len(numbers),
+                disp_cs=[0] * len(numbers),
+                color=[1] * len(numbers),
+                x=xyz[:, 0],
+                y=xyz[:, 1],
+                z=xyz[:, 2],
+            ),
+            mode="add",
+        )
+        count += 1
+        by_point = {p: n for n, p in nodes.items()}
+        trace = []
+        for a, b in _LINES:
+            if a in placed and b in placed:
+                trace += [by_point[a], by_point[b], 0]
+        if trace:
+            out.write_sets(
+                pyuff.prepare_82(
+                    trace_num=1,
+                    n_nodes=len(trace),
+                    color=1,
+                    id="rig wireframe",
+                    nodes=np.array(trace),
+                ),
+                mode="add",
+            )
+            count += 1
     for name, item in groups.items():
         frf = item.frf
         f = frf.frequency_hz
         steps = np.diff(f)
-        even = bool(steps.size and np.allclose(steps, steps[0], rtol=1e-9))
+        even = bool(steps.size and np.allclose(steps, steps[0], rtol=1e-9, atol=0))
+        h2 = name.endswith("_H2") or (item.estimator or "").startswith("H2")
+        estimator = ("H2" if h2 else "") + (f" {item.estimator}" if item.estimator else "")
         for i, o in enumerate(frf.outputs):
             rsp_node, rsp_dir = _node_dir(o, nodes)
             for j, inp in enumerate(frf.inputs):
                 ref_node, ref_dir = _node_dir(inp, nodes)
-                record = pyuff.prepare_58(
-                    binary=0,
-                    id1=f"{frf.quantity} {o} / {inp}",
+                unit, length_exp = _ORDINATE_UNITS[(frf.quantity, _rotational(o))]
+                moment = _rotational(inp)
+                common = dict(
+                    binary=1,  # 58b: the doubles as they are (ASCII keeps 12 digits)
                     id2="virtual shaker rig",
                     id3=name,
                     id4=f"config={name} output={o} input={inp}",
-                    id5="",
-                    func_type=4,
+                    id5=estimator.strip()[:80],
                     ver_num=0,
                     load_case_id=0,
                     rsp_ent_name=name[:10],
@@ -97,19 +215,61 @@ def export_uff(h5_path: str | Path, uff_path: str | Path) -> int:
                     ref_ent_name=name[:10],
                     ref_node=ref_node,
                     ref_dir=ref_dir,
-                    ord_data_type=6,
-                    num_pts=f.size,  # 6: complex, double precision abscissa_spacing=1 if even else 0,
+                    num_pts=f.size,
+                    abscissa_spacing=1 if even else 0,
                     abscissa_min=float(f[0]),
                     abscissa_inc=float(steps[0]) if even else 0.0,
                     abscissa_spec_data_type=18,
+                    abscissa_len_unit_exp=0,
+                    abscissa_force_unit_exp=0,
+                    abscissa_temp_unit_exp=0,
                     abscissa_axis_units_lab="Hz",
-                    ordinate_spec_data_type=_ORDINATE[frf.quantity],
-                    ordinate_axis_units_lab=frf.quantity,
-                    orddenom_spec_data_type=_FORCE,
-                    orddenom_axis_units_lab="N",
-                    data=frf.H[:, i, j].astype(complex),
                     x=f,
+                )
+                record = pyuff.prepare_58(
+                    id1=f"{'H2 ' if h2 else ''}{frf.quantity} {o} / {inp}",
+                    func_type=4,
+                    ord_data_type=6,  # complex, double precision
+                    ordinate_spec_data_type=_ORDINATE[frf.quantity],
+                    ordinate_len_unit_exp=length_exp,
+                    ordinate_force_unit_exp=0,
+                    ordinate_temp_unit_exp=0,
+                    ordinate_axis_units_lab=unit,
+                    orddenom_spec_data_type=_FORCE,
+                    orddenom_len_unit_exp=1 if moment else 0,
+                    orddenom_force_unit_exp=1,
+                    orddenom_temp_unit_exp=0,
+                    orddenom_axis_units_lab="N m" if moment else "N",
+                    data=frf.H[:, i, j].astype(complex),
+                    **common,
+                )
+                record.update(  # the axes' names (pyuff writes them, prepare_58 does not take them)
+                    abscissa_axis_lab="frequency",
+                    ordinate_axis_lab=frf.quantity,
+                    orddenom_axis_lab="moment" if moment else "force",
                 )
                 out.write_sets(record, mode="add")
                 count += 1
+                if item.coherence is not None:
+                    out.write_sets(
+                        pyuff.prepare_58(
+                            id1=f"coherence {o} / {inp}",
+                            func_type=_COHERENCE,
+                            ord_data_type=4,  # real, double precision
+                            ordinate_spec_data_type=0,
+                            ordinate_len_unit_exp=0,
+                            ordinate_force_unit_exp=0,
+                            ordinate_temp_unit_exp=0,
+                            ordinate_axis_units_lab="",
+                            orddenom_spec_data_type=0,
+                            orddenom_len_unit_exp=0,
+                            orddenom_force_unit_exp=0,
+                            orddenom_temp_unit_exp=0,
+                            orddenom_axis_units_lab="",
+                            data=np.asarray(item.coherence[:, i, j], float),
+                            **common,
+                        ),
+                        mode="add",
+                    )
+                    count += 1
     return count
