@@ -137,6 +137,15 @@ def test_resume_redoes_only_missing_jobs_and_a_bad_point_loses_nothing(tmp_path)
     assert status[0].get("resumed") is True and "resumed" not in status[1]
     assert np.array_equal(read_job(tmp_path, 1)["predicted"], before)
     assert json.loads((tmp_path / "index.json").read_text())["n_jobs"] == 3
+    # Beside the index, the table a spreadsheet opens: a row per job, the failed one's peaks empty.
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "table.csv").open()))
+    assert [r["status"] for r in rows] == ["done", "done", "failed"]
+    assert [float(r["tire_static_scale"]) for r in rows] == [1.0, 1.1, 1.2]
+    for r, j in zip(rows[:2], index["jobs"][:2], strict=True):
+        assert float(r["predicted_top_peak_hz"]) == j["results"]["predicted_top_peak_hz"]
+    assert rows[2]["predicted_top_peak_hz"] == ""
 
 
 def _dies_once(job):

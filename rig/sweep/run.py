@@ -55,6 +55,47 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
+#: The result columns of a sweep's table, in order (`rig.sweep.accuracy.job_results`' keys).
+TABLE_RESULTS = (
+    "tire_top_peak_hz",
+    "tire_top_peak_db",
+    "predicted_top_peak_hz",
+    "predicted_top_peak_db",
+    "simulated_top_peak_hz",
+    "simulated_top_peak_db",
+    "peak_error_pct",
+    "level_error_db",
+    "frf_error",
+)
+
+
+def _write_index(out_dir: Path, index: dict) -> None:
+    """``index.json`` and beside it ``table.csv``: a row per job, its status, parameters and
+    predicted peaks (empty cells where a job has none yet), for a spreadsheet."""
+    import csv
+    import io
+
+    _write_json(out_dir / "index.json", index)
+    names = sorted({k for j in index["jobs"] for k in j["parameters"]})
+    text = io.StringIO()
+    table = csv.writer(text, lineterminator="\n")
+    table.writerow(["job", "status", "validated", *names, *TABLE_RESULTS])
+    for j in index["jobs"]:
+        results = j.get("results") or {}
+        table.writerow(
+            [
+                j["index"],
+                j["status"],
+                int(bool(j["validate"])),
+                *(j["parameters"].get(n, "") for n in names),
+                *("" if results.get(k) is None else repr(float(results[k])) for k in TABLE_RESULTS),
+            ]
+        )
+    tmp = out_dir / ".table.csv.tmp"
+    tmp.write_text(text.getvalue())
+    os.replace(tmp, out_dir / "table.csv")
+
+
 def _index(identity: dict, jobs: list[Job], status: dict, acc: dict | None = None) -> dict:
     index = {
         "format": INDEX_FORMAT,
@@ -191,7 +232,7 @@ def run_sweep(
         for i, (p, key) in enumerate(zip(points, keys))
     ]
     todo = [j for j in jobs if j.index not in status]
-    _write_json(out_dir / "index.json", _index(identity, jobs, status))
+    _write_index(out_dir, _index(identity, jobs, status))
     owned = isinstance(executor, str)
     if owned:
         pool, close = make_executor(executor, workers=workers, address=address)
@@ -237,12 +278,12 @@ def run_sweep(
                             "error": repr(exc)[:300],
                         }
                         done += 1
-            _write_json(out_dir / "index.json", _index(identity, jobs, status))
+            _write_index(out_dir, _index(identity, jobs, status))
             bar(done)
     finally:
         bar.close()
         close()
     index = _index(identity, jobs, status)
     index["accuracy"] = accuracy(index)
-    _write_json(out_dir / "index.json", index)
+    _write_index(out_dir, index)
     return index
