@@ -8,6 +8,7 @@
     rig show FILE.h5 [FILE.h5 ...] [--png FILE.png | --no-png] [--force] [--unsettled]
     rig export FILE.h5 --uff FILE.uff
     rig import FILE.uff --out FILE.h5
+    rig modes FILE.h5 [--f-min F --f-max F] [--json OUT] [--png FILE | --no-png] [--no-mac]
     rig decouple ASSEMBLED.h5 KNOWN.h5 [--interface hub:z ...] [--method dual|primal|hybrid|inverse] --out OTHER.h5
     rig couple A.h5 B.h5 [...] [--interface hub:z ...] --out COUPLED.h5
     rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
@@ -745,6 +746,92 @@ def cmd_import(args) -> int:
     return 0
 
 
+def cmd_modes(args) -> int:
+    """Modes of an FRF file's group (LSCF poles, LSFD shapes; `rig.identification`), printed
+    and written as JSON, with the stability diagram, and MAC against the twin's modes."""
+    from .identification import identify_modes, mac, stability_figure, twin_modes
+    from .io.store import read_frfs
+
+    groups = read_frfs(args.file)
+    names = [n for n in groups if not n.endswith("_H2")] if args.group is None else [args.group]
+    if args.group is not None and args.group not in groups:
+        raise UsageError(f"{args.file} has no group {args.group!r}; it has {', '.join(groups)}")
+    if len(names) != 1:
+        raise UsageError(f"{args.file} holds {', '.join(names)}; name one with --group")
+    item = groups[names[0]]
+    frf = item.frf
+    f_min = frf.frequency_hz[0] if args.f_min is None else args.f_min
+    f_max = frf.frequency_hz[-1] if args.f_max is None else args.f_max
+    for name, value in (("--f-min", f_min), ("--f-max", f_max)):
+        if not math.isfinite(value):
+            raise UsageError(f"{name} must be a finite number of hertz; got {value}")
+    fit = identify_modes(frf, float(f_min), float(f_max), max_order=args.max_order)
+    twin = []
+    parameters = (item.provenance or {}).get("parameters", {})
+    if (
+        not args.no_mac
+        and parameters.get("config")
+        and parameters.get("command") in ("run", "linear")
+    ):
+        options = {k: v for k, v in parameters.get("options", {}).items() if v is not None}
+        if "friction" in options:
+            options["friction"] = False
+        twin_model = _build(parameters["config"], options)
+        twin = twin_modes(
+            twin_model,
+            list(frf.outputs),
+            fit.band_hz[0] * 0.8,
+            fit.band_hz[1] * 1.2,
+            driven=parameters.get("drive") == "shaker",
+        )
+    rows = []
+    print(
+        f"{'mode':>4s} {'frequency (Hz)':>15s} {'damping (%)':>12s} {'orders':>7s}  twin (Hz, MAC)"
+    )
+    for k, q in enumerate(fit.modes):
+        shape = np.array([q.shape[o] for o in frf.outputs])
+        # The twin's mode it is: the nearest in frequency (within 5 %); MAC then says whether
+        # the shapes agree (with few outputs, unrelated modes can share a high MAC).
+        near = [t for t in twin if abs(t[0] / q.frequency_hz - 1) <= 0.05]
+        best = min(near, key=lambda t: abs(t[0] - q.frequency_hz), default=None)
+        pairing = (
+            {
+                "twin_frequency_hz": best[0],
+                "twin_damping_ratio": best[1],
+                "mac": mac(shape, best[2]),
+            }
+            if best is not None
+            else {}
+        )
+        rows.append({**q.as_dict(), **pairing})
+        shown = f"{best[0]:.2f}, {mac(shape, best[2]):.3f}" if best is not None else "-"
+        print(
+            f"{k + 1:4d} {q.frequency_hz:15.3f} {100 * q.damping_ratio:12.2f} {q.stable_orders:7d}  {shown}"
+        )
+    if not fit.modes:
+        print(f"no stable mode in {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz")
+    summary = {
+        "file": str(args.file),
+        "group": names[0],
+        "band_hz": list(fit.band_hz),
+        "input": fit.input,
+        "outputs": list(fit.outputs),
+        "method": "LSCF poles (sdypy-EMA), stable-pole clusters, LSFD residues",
+        "modes": rows,
+        "twin_modes": [{"frequency_hz": f, "damping_ratio": z} for f, z, _ in twin],
+    }
+    if args.json is not None:
+        _check_writable(args.json, "--json")
+        args.json.write_text(json.dumps(summary, indent=1) + "\n")
+        print(f"wrote {args.json}")
+    png = None if args.no_png else args.png or args.file.with_name(f"{args.file.stem}_modes.png")
+    if png is not None:
+        _check_writable(png, "--png")
+        stability_figure(png, fit, frf, f"{args.file.name}: stability diagram, {names[0]}")
+        print(f"wrote {png}")
+    return 0
+
+
 def _substructure(path: Path, group: str | None, interface: list[str], what: str):
     """The FRF of one file's group on the interface DOFs (outputs and inputs), and the group
     named: the only one (an H2 estimate beside its H1 aside) unless ``group`` names it."""
@@ -1046,6 +1133,27 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("file", type=Path)
     export.add_argument("--uff", type=Path, required=True)
     export.add_argument("--force", action="store_true", help="overwrite --uff if it exists")
+    modes = sub.add_parser(
+        "modes",
+        help="modes of an FRF file (LSCF stability diagram, LSFD shapes; MAC against the twin)",
+    )
+    modes.add_argument("file", type=Path)
+    modes.add_argument("--group", help="the file's group, if it holds several")
+    modes.add_argument(
+        "--f-min", type=float, help="lowest line of the fit, Hz (default the file's)"
+    )
+    modes.add_argument(
+        "--f-max", type=float, help="highest line of the fit, Hz (default the file's)"
+    )
+    modes.add_argument(
+        "--max-order", type=int, default=40, help="highest LSCF model order (default %(default)s)"
+    )
+    modes.add_argument("--json", type=Path, help="write the modes as JSON")
+    modes.add_argument("--png", type=Path, help="the stability diagram (default FILE_modes.png)")
+    modes.add_argument("--no-png", action="store_true", help="draw no stability diagram")
+    modes.add_argument(
+        "--no-mac", action="store_true", help="skip the twin's modes (no model is built)"
+    )
     imp = sub.add_parser(
         "import", help="a UFF58 file's FRFs (and coherence) as an FRF file (fbs.read_uff)"
     )
@@ -1123,6 +1231,7 @@ def main(argv: list[str] | None = None) -> int:
         "export": cmd_export,
         "decouple": cmd_decouple,
         "import": cmd_import,
+        "modes": cmd_modes,
         "couple": cmd_couple,
         "sweep": cmd_sweep,
     }
