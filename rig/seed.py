@@ -91,6 +91,30 @@ DOMINANT_PEAK_HZ = 45.0
 SUSPENSION_ALONE_PEAKS_HZ = (45.0, 52.0, 57.0)
 #: The tires alone, wire-preloaded (Figs 94, 110).
 TIRE_ALONE_HZ = {"stock": 47.3, "soft": 39.8}
+#: The dominant peak experiments/calibration/calibrate.py fits the stinger car's top to: the
+#: seed's "near 45 Hz" read off Figs 76 and 84, just below the stock tire alone's 47.3 Hz.
+DOMINANT_PEAK_FIT_HZ = 46.5
+#: What experiments/calibration/calibrate.py fits the twin to, by name: each target's seed
+#: value(s) and the summary keys of the studies' rows that report it. Those rows are marked
+#: "fitted" in the reports; every other row that compares with the seed is a prediction.
+CALIBRATION_TARGETS = {
+    "first vertical mode, one bearing (Hz)": (FIRST_VERTICAL_HZ, ("first_vertical_peak_hz",)),
+    "the car's 10-20 Hz peaks, short stinger (Hz)": (
+        ARM_PEAKS_HZ,
+        ("arm_peaks_hz", "assembled_peaks_10_20_hz", "assembled_peaks_hz"),
+    ),
+    "the car's dominant peak, short stinger (Hz)": (DOMINANT_PEAK_FIT_HZ, ()),
+    "suspension alone on the stinger (Hz)": (
+        SUSPENSION_ALONE_PEAKS_HZ,
+        ("suspension_alone_peaks_hz",),
+    ),
+    "tires alone, wire-preloaded (Hz)": (
+        TIRE_ALONE_HZ,
+        ("tire_alone_peak_hz", "soft_tire_alone_peak_hz", "tire_alone_peak_hz_full_interface"),
+    ),
+}
+#: The summary keys of rows the calibration fitted (`CALIBRATION_TARGETS`).
+FITTED_SUMMARY_KEYS = frozenset(k for _, keys in CALIBRATION_TARGETS.values() for k in keys)
 #: The decoupled tire, suspension known, stinger support, hub z (Figs 104-105).
 DECOUPLED_TIRE_HZ = 49.3
 #: The tire known (Figs 111-114): the recoupled and the measured car on the soft tire, the worst

@@ -69,11 +69,21 @@ from rig.model.bearing import breakaway_force_n
 from rig.model.spec_tools import tendon_ids
 from rig.model.tire import WHEEL_ASSEMBLY_MASS_KG
 from rig.resources import calibration_path
-from rig.seed import ARM_PEAKS_HZ, FIRST_VERTICAL_HZ, SUSPENSION_ALONE_PEAKS_HZ, TIRE_ALONE_HZ
+from rig.seed import (
+    ARM_PEAKS_HZ,
+    CALIBRATION_TARGETS,
+    DOMINANT_PEAK_FIT_HZ,
+    FIRST_VERTICAL_HZ,
+    SUSPENSION_ALONE_PEAKS_HZ,
+    TIRE_ALONE_HZ,
+)
 from rig.study.cli import default_out_dir, run_study
 from rig.study.measure import DEFAULT_MEASURED_DF_HZ, Bench, Measurement
 from rig.study.report import Curve, bode_figure, rel_dev, write_report, write_summary
 
+#: Its targets, by name (`rig.seed.CALIBRATION_TARGETS`: the studies mark the rows that report
+#: them "fitted", every other seed row "predicted").
+TARGETS = CALIBRATION_TARGETS
 TIRE_TARGETS_HZ = TIRE_ALONE_HZ
 #: The soft tire's static curve and tread are the stock's times (39.8 / 47.3)^2 (tire_soft.xml).
 SOFT_TIRE_FACTOR = (TIRE_TARGETS_HZ["soft"] / TIRE_TARGETS_HZ["stock"]) ** 2
@@ -81,7 +91,7 @@ FIRST_MODE_HZ = FIRST_VERTICAL_HZ
 #: The first vertical mode must also show as a hump of the FRF (seed Figs 76-78: heavily damped
 #: but visible, with a slight phase shift): a peak of at least 1 dB prominence in this band (Hz).
 FIRST_PEAK_BAND_HZ = (7.0, 11.0)
-DOMINANT_PEAK_HZ = 46.5
+DOMINANT_PEAK_HZ = DOMINANT_PEAK_FIT_HZ
 DOMINANCE_DB = 10.0
 SUSPENSION_PEAKS_HZ = SUSPENSION_ALONE_PEAKS_HZ
 ARM_TARGETS_HZ = ARM_PEAKS_HZ

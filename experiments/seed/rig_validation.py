@@ -313,7 +313,7 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
         SEED["first_vertical_peak_hz"],
         r2(summary["first_vertical_peak_hz"]),
         r2(lin["first_vertical_peak_hz"]),
-        "a mode of the twin (its stuck limit), both columns",
+        "fitted; a mode of the twin (its stuck limit), both columns",
     )
     t.row(
         "  its damping ratio",
@@ -333,7 +333,7 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
         "rotation of the tire and control arms (§5.3.1)",
         corner,
         corner,
-        "modes of the twin, both columns; "
+        "predicted; modes of the twin, both columns; "
         + "; ".join(
             f"{q['frequency_hz']:.2f} Hz: arms {100 * q['arms_strain_energy_share']:.1f} %, "
             + ", ".join(f"{k} {100 * v:.0f} %" for k, v in q["largest_parts"].items())

@@ -160,6 +160,21 @@ class SeedTable:
         self.rows.append(tuple(cells))
 
 
+def fit_mark(key) -> str:
+    """ "fitted" for a summary key the calibration fitted (`rig.seed.FITTED_SUMMARY_KEYS`),
+    else "predicted"."""
+    from ..seed import FITTED_SUMMARY_KEYS
+
+    return "fitted" if isinstance(key, str) and key in FITTED_SUMMARY_KEYS else "predicted"
+
+
+def _with_fit(note: str, seed, key) -> str:
+    if seed in (None, "", "-") or not isinstance(key, str):
+        return note
+    mark = fit_mark(key)
+    return f"{mark}; {note}" if note else mark
+
+
 class MeasuredTable:
     """The rows of a measured study's report (`MEASURED_HEADER`): each value read off the study's
     summary and off its linear cross-check by the same key (a summary key or a function of the
@@ -177,7 +192,10 @@ class MeasuredTable:
         return (show(get(self.summary)) if self.measured else NOT_RUN, show(get(self.linear)))
 
     def add(self, quantity: str, seed, key, fmt=None, note: str = "") -> None:
-        self.rows.append((quantity, seed, *self.cells(key, fmt), note))
+        """A row read off the summaries by ``key``; a row with a seed value says in its note
+        whether the calibration fitted it (`rig.seed.FITTED_SUMMARY_KEYS`) or the twin
+        predicts it."""
+        self.rows.append((quantity, seed, *self.cells(key, fmt), _with_fit(note, seed, key)))
 
     def row(self, *cells) -> None:
         """A row as it is."""
