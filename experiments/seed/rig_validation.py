@@ -373,7 +373,7 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
             seed,
             round(q["median_deg"], 1) if measured else "not run",
             round(ql["median_deg"], 1),
-            f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on {100 * q['share_out_of_phase']:.0f} %; "
+            f"predicted; in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on {100 * q['share_out_of_phase']:.0f} %; "
             f"largest {q['largest_deg']:.1f}",
         )
     if measured:
