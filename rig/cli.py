@@ -129,9 +129,14 @@ def _build(config: str, options: dict):
     return build(config, **options)
 
 
-def _outputs(model) -> list[str]:
-    """The vertical responses a test records: hub, unsprung and sprung mass where the
-    configuration has them; else the driven point (the bare rig's plate)."""
+#: What `--responses` records beside the vertical ones: the arm accelerometers' x and z.
+ARM_RESPONSE_AXES = ("x", "z")
+
+
+def _outputs(model, responses: str = "vertical") -> list[str]:
+    """The responses a test records: hub, unsprung and sprung mass vertical where the
+    configuration has them (else the driven point, the bare rig's plate); with ``responses``
+    "arms" also every arm accelerometer point's x and z (`ARM_RESPONSE_AXES`)."""
     from .measure import labels
 
     present = labels.points(model)
@@ -142,6 +147,10 @@ def _outputs(model) -> list[str]:
         raise UsageError(
             f"the configuration has none of the responses a test records (hub, unsprung, sprung, plate): {present}"
         )
+    if responses == "arms":
+        outputs += [
+            f"{p}:{a}" for p in present if p.startswith(("lca_", "uca_")) for a in ARM_RESPONSE_AXES
+        ]
     return outputs
 
 
@@ -262,7 +271,7 @@ def cmd_linear(args) -> int:
     if args.out.exists() and not args.force:
         raise UsageError(f"--out {args.out} exists; --force overwrites it")
     m = _build(args.config, options)
-    outputs = _outputs(m)
+    outputs = _outputs(m, args.responses)
     shaker = has_shaker(args.config, options)
     if shaker:
         frf = measured_frf(m, outputs=outputs, frequency_hz=f, quantity=args.quantity)
@@ -280,6 +289,8 @@ def cmd_linear(args) -> int:
         "df_hz": args.df,
         "quantity": args.quantity,
     }
+    if args.responses != "vertical":
+        parameters.update(responses=args.responses)
     _save(args.out, args.config, frf, None, parameters, ESTIMATORS["linear"])
     _record(args, m, frf)
     return 0
@@ -346,6 +357,8 @@ def _test_parameters(args, options: dict, shaker: bool) -> dict:
         "df_hz": args.df,
         "quantity": args.quantity,
     }
+    if args.responses != "vertical":
+        p.update(responses=args.responses)
     if args.excitation == "stepped-sine":
         p.update(control="open_loop" if args.open_loop else "force")
     if args.noise != "none":
@@ -525,7 +538,8 @@ def cmd_run(args, argv=None) -> int:
     if not run:
         return 0
     m = _build(args.config, options)
-    outputs = _outputs(m)
+    outputs = _outputs(m, args.responses)
+    vertical = _outputs(m)  # a line settles on these; the arm points are measured on its cycles
     # With a shaker in the model, drive its coil and divide by the load cell, as the real rig does.
     drive = "shaker" if shaker else "hub:z"
     if shaker:  # stroke and wire, predicted on every line before the first step
@@ -560,6 +574,7 @@ def cmd_run(args, argv=None) -> int:
             checkpoint_about=about,
             resume=not afresh,
             noise=noise,
+            settle_on=vertical if vertical != outputs else None,
         )
         frf, coh = record.frf, record.coherence
     else:
@@ -1013,6 +1028,13 @@ def _parser() -> argparse.ArgumentParser:
     def common(p):
         p.add_argument("config")
         p.add_argument(
+            "--responses",
+            choices=("vertical", "arms"),
+            default="vertical",
+            help="what is recorded: the hub, unsprung and sprung mass vertical (default), or those "
+            "and the arm accelerometer points' x and z (seed Figs 87-92; for rig modes' shapes)",
+        )
+        p.add_argument(
             "--option",
             action="append",
             metavar="K=V",
@@ -1146,7 +1168,7 @@ def _parser() -> argparse.ArgumentParser:
         "--f-max", type=float, help="highest line of the fit, Hz (default the file's)"
     )
     modes.add_argument(
-        "--max-order", type=int, default=40, help="highest LSCF model order (default %(default)s)"
+        "--max-order", type=int, default=30, help="highest LSCF model order (default %(default)s)"
     )
     modes.add_argument("--json", type=Path, help="write the modes as JSON")
     modes.add_argument("--png", type=Path, help="the stability diagram (default FILE_modes.png)")

@@ -50,7 +50,7 @@ MIN_STABLE_ORDERS = 5
 #: mode near an edge of a narrow band needs the FRF on both of its sides to be fitted.
 BAND_MARGIN = 1.6
 #: The highest model order the LSCF fit goes to by default.
-DEFAULT_MAX_ORDER = 40
+DEFAULT_MAX_ORDER = 30
 
 
 @dataclass(frozen=True)
@@ -165,8 +165,8 @@ def _clusters(
 ) -> list[tuple[float, float, int, tuple[int, float, float]]]:
     """The groups of stable poles (frequency Hz, damping ratio, model order each) within
     `CLUSTER_WIDTH` of each other in the band that at least `MIN_STABLE_ORDERS` orders hold:
-    each group's median frequency and damping, its order count, and its pole of the highest
-    order (order, frequency, damping), the one the fit reports."""
+    each group's median frequency and damping, its order count, and its pole nearest the median
+    (order, frequency, damping), the one the fit reports."""
     keep = (freqs >= lo) & (freqs <= hi)
     freqs, dampings, orders = freqs[keep], dampings[keep], orders[keep]
     if freqs.size == 0:
@@ -182,7 +182,10 @@ def _clusters(
     for a, b in groups:
         count = np.unique(orders[a:b]).size
         if count >= MIN_STABLE_ORDERS:
-            top = a + int(np.argmax(orders[a:b]))
+            median = float(np.median(freqs[a:b]))
+            # the pole nearest the group's median (a stray pole of one order does not drag
+            # the report), the highest order among equals
+            top = a + int(np.lexsort((-orders[a:b], np.abs(freqs[a:b] - median)))[0])
             out.append(
                 (
                     float(np.median(freqs[a:b])),

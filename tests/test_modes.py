@@ -61,16 +61,19 @@ def test_a_band_without_modes_says_so_and_a_bad_band_is_refused(tmp_path, capsys
 
 @pytest.mark.slow
 def test_rig_modes_finds_the_cars_10_20_hz_modes_in_a_measured_file(tmp_path):
-    """A stepped sine of the car (short stinger): the three 10-20 Hz modes, each within 1 % of
-    the twin's mode nearest it; the first one's shape, at the file's hub, unsprung and sprung
-    points, the twin's (MAC >= 0.9)."""
+    """A stepped sine of the car (short stinger) recording the arm accelerometers too: the three
+    10-20 Hz modes, each within 1 % of the twin's mode nearest it, with the twin's shape at the
+    file's 15 responses (MAC >= 0.9)."""
     car = tmp_path / "car.h5"
-    argv = "run assembled --option stinger=short --excitation stepped-sine --f-min 5 --f-max 40"
+    argv = "run assembled --option stinger=short --responses arms --excitation stepped-sine"
+    argv += " --f-min 5 --f-max 40"
     assert main(argv.split() + ["--df", "0.1", "--level", "1", "--out", str(car)]) == 0
     out = tmp_path / "modes.json"
     assert main(["modes", str(car), "--f-min", "10", "--f-max", "20", "--json", str(out)]) == 0
     modes = json.loads(out.read_text())["modes"]
     assert len(modes) == 3
+    assert len(json.loads(out.read_text())["outputs"]) == 15
     for q in modes:
         assert q["frequency_hz"] == pytest.approx(q["twin_frequency_hz"], rel=0.01)
-    assert modes[0]["mac"] >= 0.9
+        assert q["damping_ratio"] == pytest.approx(q["twin_damping_ratio"], rel=0.1)
+        assert q["mac"] >= 0.9
