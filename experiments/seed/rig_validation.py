@@ -20,6 +20,7 @@ results/rig_validation/).
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -29,6 +30,7 @@ import rig
 from fbs.peaks import peak_frequencies
 from rig.checks import first_vertical_mode, linear_modes
 from rig.energy import mode_energies
+from rig.identification import identify_modes
 from rig.io.store import write_frfs
 from rig.model.build import settled_data
 from rig.seed import (
@@ -142,6 +144,71 @@ def arm_modes(m) -> list[dict]:
     return out
 
 
+#: The test levels of the first vertical mode by level, as multiples of the study's level: a
+#: span of 25, below and above it.
+LEVEL_FACTORS = (0.2, 1.0, 5.0)
+#: Where the first vertical mode is sought (Hz), and the dominant peak.
+FIRST_MODE_BAND_HZ = (5.0, 13.0)
+DOMINANT_BAND_HZ = (35.0, 60.0)
+#: The lines of the tests by level (Hz): wider than the first mode's band, which a modal fit
+#: of a heavily damped mode needs on both sides.
+BY_LEVEL_LINES_HZ = (3.0, 25.0)
+
+
+def _first_vertical_of(frf, f) -> dict:
+    """The first vertical hump of a car's FRF: the sprung mass's largest response in
+    `FIRST_MODE_BAND_HZ`, and the damping ratio of the mode that moves the sprung mass most
+    there (`rig.identification.identify_modes`; None if none is stable)."""
+    sprung = frf.response("sprung:z", frf.inputs[0])
+    band = (f >= FIRST_MODE_BAND_HZ[0]) & (f <= FIRST_MODE_BAND_HZ[1])
+    peak = float(f[band][np.argmax(np.abs(sprung[band]))])
+    fit = identify_modes(frf, *FIRST_MODE_BAND_HZ)
+    mode = max(fit.modes, key=lambda q: abs(q.shape["sprung:z"]), default=None)
+    return {
+        "peak_hz": round(peak, 3),
+        "mode_hz": None if mode is None else round(mode.frequency_hz, 3),
+        "damping_ratio": None if mode is None else round(mode.damping_ratio, 4),
+    }
+
+
+def by_level(bench: Bench, **options) -> dict:
+    """The first vertical mode at each level (`LEVEL_FACTORS` of the study's), with one and
+    with two bearings: ``{bearings: {level_n: {"peak_hz", "mode_hz", "damping_ratio"}}}``, and
+    the largest hub and sprung dB difference in 6-12 Hz between the lowest and highest level.
+    ``options`` go to the car's build (say ``dissipation="physical"``)."""
+    out = {}
+    for bearings in (1, 2):
+        entries, responses = {}, {}
+        for factor in LEVEL_FACTORS:
+            level = bench.measurement.level_n * factor
+            b = Bench(dataclasses.replace(bench.measurement, level_n=level))
+            f = b.lines(*BY_LEVEL_LINES_HZ)
+            m = b.measurement.build("assembled", stinger="short", bearings=bearings, **options)
+            frf = b.shaker(
+                f"assembled_{bearings}_bearings_{level:g}_n",
+                m,
+                f,
+                ("hub:z", "sprung:z"),
+                quantity="accelerance",
+            )
+            entries[f"{level:g}"] = _first_vertical_of(frf, f)
+            responses[factor] = frf
+        lo, hi = responses[LEVEL_FACTORS[0]], responses[LEVEL_FACTORS[-1]]
+        f = lo.frequency_hz
+        sel = (f >= 6.0) & (f <= 12.0)
+        change = {
+            o: round(
+                float(np.max(np.abs(20 * np.log10(np.abs(hi.H[sel, k, 0] / lo.H[sel, k, 0]))))), 3
+            )
+            for k, o in enumerate(lo.outputs)
+        }
+        out["one_bearing" if bearings == 1 else "two_bearings"] = {
+            "levels": entries,
+            "level_change_6_12_hz_db": change,
+        }
+    return out
+
+
 def in_band(peaks, lo, hi):
     return [round(p, 2) for p in peaks if lo <= p <= hi]
 
@@ -223,6 +290,16 @@ def evaluate(bench: Bench) -> tuple[dict, dict, np.ndarray]:
         "arm_phase": phase_summary(short, f),
         "arm_modes": arm_modes(frfs["assembled_short_stinger"][1]),
     }
+    levels = by_level(bench)
+    summary["first_vertical_by_level"] = levels["one_bearing"]["levels"]
+    summary["first_vertical_by_level_two_bearings"] = levels["two_bearings"]["levels"]
+    summary["level_change_6_12_hz_db"] = {
+        k: v["level_change_6_12_hz_db"] for k, v in levels.items()
+    }
+    dominant = identify_modes(short, *DOMINANT_BAND_HZ)
+    top = max(dominant.modes, key=lambda q: abs(q.shape["hub:z"]), default=None)
+    summary["dominant_peak_damping_ratio"] = None if top is None else round(top.damping_ratio, 4)
+    summary["dominant_mode_hz"] = None if top is None else round(top.frequency_hz, 3)
     for k in ("tire_alone_peak_hz", "soft_tire_alone_peak_hz"):
         summary[k] = summary[k][0] if len(summary[k]) == 1 else summary[k]
 
@@ -323,6 +400,45 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
         "",
     )
     t.add("  visible as a peak with 2 bearings", "no", "first_vertical_visible_two_bearings")
+
+    def by_level_cell(key):
+        def show(levels):
+            return "; ".join(
+                f"{lv} N: {e['peak_hz']:.2f} Hz, zeta "
+                + ("-" if e["damping_ratio"] is None else f"{e['damping_ratio']:.3f}")
+                for lv, e in levels.items()
+            )
+
+        return key, show
+
+    for label, key, seed in (
+        (
+            "first vertical hump by level, 1 bearing",
+            "first_vertical_by_level",
+            "heavily damped, by friction",
+        ),
+        (
+            "first vertical hump by level, 2 bearings",
+            "first_vertical_by_level_two_bearings",
+            "gone (Fig 86)",
+        ),
+    ):
+        t.add(label, seed, *by_level_cell(key))
+    t.add(
+        "level change 6-12 Hz, lowest vs highest level, 1 / 2 bearings (dB)",
+        "friction: the level matters",
+        "level_change_6_12_hz_db",
+        lambda d: " / ".join(
+            ", ".join(f"{o} {v:.2f}" for o, v in d[k].items())
+            for k in ("one_bearing", "two_bearings")
+        ),
+    )
+    t.add(
+        "dominant peak's damping ratio (LSCF)",
+        "considerably less damped than the first mode",
+        "dominant_peak_damping_ratio",
+        lambda z: "-" if z is None else f"{z:.3f}",
+    )
     t.add("arm peaks 10-20 Hz, short stinger (Hz)", SEED["arm_peaks_hz"], "arm_peaks_hz", or_none)
     corner = ", ".join(
         f"{q['frequency_hz']:.2f} Hz {100 * q['corner_strain_energy_share']:.0f} %"
