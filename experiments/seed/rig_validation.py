@@ -9,7 +9,9 @@ linearised about the settled state (`rig.measure.linear.measured_frf`; the stuck
 shock seal are their presliding elements there, models/README.md), and the report shows seed,
 measured and linear side by side. Modal quantities (the first vertical mode and its damping)
 are the twin's in both columns. Peaks come from `fbs.peaks.find_peaks` (>= 1 dB prominence),
-everywhere.
+everywhere. The first vertical mode is also measured at three levels (the study's level x 0.2,
+1 and 5) with one and two bearings, 3-25 Hz: the sprung mass's hump and the damping of its
+mode by a modal fit (`rig.identification`), and the dominant peak's damping the same way.
 
     python experiments/seed/rig_validation.py [--out DIR] [--rerun FILE.rrd] [--df HZ] [--measure shaker|linear]
         [--level N] [--no-noise]
