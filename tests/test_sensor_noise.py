@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from rig.cli import main
@@ -46,3 +48,27 @@ def test_rig_run_adds_the_datasheet_noise_seeded_and_only_when_asked(tmp_path):
     np.testing.assert_allclose(noisy.frf.H, clean.frf.H, rtol=0.2)  # small next to the signal
     assert noisy.provenance["parameters"]["noise"] == "datasheet"
     assert "noise" not in clean.provenance["parameters"]
+
+
+def test_a_lines_first_order_variance_is_what_noise_seeds_give():
+    """Monte Carlo over noise seeds on one line's window (two cycles of a 20 Hz sine through a
+    known H, the datasheet noise, each seed the estimate the stepped sine makes): the spread of
+    the estimates is `frf_noise_variance`'s, within the sampling error of 2000 seeds."""
+    from rig.measure.stepped_sine import _frf_of, frf_noise_variance, with_line_noise
+
+    dt, f = 2.5e-4, 20.0
+    t = np.arange(int(round(2 / (f * dt)))) * dt
+    force = 0.05 * np.sin(2 * np.pi * f * t)
+    H = np.array([2e-4 * np.exp(-0.7j), 5e-5 * np.exp(2.1j)])
+    y = np.column_stack([(h * 0.05 * np.exp(2j * np.pi * f * t) / 1j).real for h in H])
+    base = SensorNoise.datasheet(dt, 0)
+    estimates = np.array(
+        [
+            _frf_of(*with_line_noise(replace(base, seed=s), y, force, f, 3), f, dt)
+            for s in range(2000)
+        ]
+    )
+    np.testing.assert_allclose(estimates.mean(axis=0), H, rtol=0.02)
+    empirical = np.mean(np.abs(estimates - H) ** 2, axis=0)
+    predicted = frf_noise_variance(base, H, 0.05, f, t.size)
+    np.testing.assert_allclose(empirical, predicted, rtol=0.12)

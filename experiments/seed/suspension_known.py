@@ -41,6 +41,7 @@ import numpy as np
 
 import fbs
 import rig
+from fbs.uncertainty import decouple_with_uncertainty, monte_carlo
 from rig.checks import first_vertical_mode, linear_modes
 from rig.io.store import write_frfs
 from rig.measure.labels import HUB_INTERFACE
@@ -105,6 +106,7 @@ def decoupled_cases(bench: Bench, frequency_hz, full_frequency_hz) -> dict:
         )
         out[f"assembled_{label}"], out[f"suspension_stinger_{label}"] = A, S
         out[f"decoupled_stinger_{label}"] = fbs.decouple(A, S, interface=["hub:z"])
+
     # Diagnosis of the residue: the same suspension test with a stinger that restrains nothing
     # laterally (its lateral springs carry no static load, so the settled state stands).
     m = build("suspension_only", support="stinger", stinger="short")
@@ -141,6 +143,66 @@ def decoupled_cases(bench: Bench, frequency_hz, full_frequency_hz) -> dict:
     )
     out["suspension_full_dead_load"] = YS
     out["decoupled_full_dead_load"] = fbs.decouple(YA, YS, interface=hub)
+    return out
+
+
+#: What the linear column says of the noise's error: the linear twin has no sensor noise.
+NOT_RUN_NOISE = "no noise (linear twin)"
+#: Monte Carlo draws of the error-amplification comparison (seed §2.1.3.8.7).
+AMPLIFICATION_SAMPLES = 400
+#: The band (Hz) the decoupled tire's relative error and the amplification are summarised over.
+UNCERTAINTY_BAND_HZ = (20.0, 60.0)
+
+
+def decoupled_uncertainty(bench: Bench, c: dict, f, *, samples: int = 0) -> dict | None:
+    """The decoupled tire's error from the sensor noise of a noisy measurement (stinger,
+    stock spring): the first-order std of each line (`fbs.uncertainty`, dual decoupling of the
+    two measured FRFs with their own first-order errors), and, with ``samples``, Monte Carlo of
+    the same with dual and with inverse decoupling (seed §2.1.3.8.7 cites direct decoupling
+    amplifying input error 5-10x less than inverse coupling): each method's amplification, the
+    decoupled tire's relative std over the inputs' combined relative std, median over
+    `UNCERTAINTY_BAND_HZ`. None for a noise-free or linear measurement."""
+    uA = bench.uncertainty.get("assembled_stock")
+    uS = bench.uncertainty.get("suspension_stinger_stock")
+    if uA is None or uS is None:
+        return None
+    A, S = c["assembled_stock"], c["suspension_stinger_stock"]
+    tire, u = decouple_with_uncertainty(A, S, uA, uS, interface=["hub:z"])
+    band = (f >= UNCERTAINTY_BAND_HZ[0]) & (f <= UNCERTAINTY_BAND_HZ[1])
+    h = np.abs(tire.H[:, 0, 0])
+    relative = u.std[:, 0, 0] / h
+    inputs = np.sqrt(
+        (uA.std[:, 0, 0] / np.abs(A.H[:, 0, 0])) ** 2
+        + (uS.std[:, 0, 0] / np.abs(S.H[:, 0, 0])) ** 2
+    )
+    k_top = int(np.argmax(np.where(band, h, 0.0)))
+    out = {
+        "std": u.std[:, 0, 0],
+        "relative_std_median": float(np.median(relative[band])),
+        "relative_std_at_top_peak": float(relative[k_top]),
+        "top_peak_hz": float(f[k_top]),
+        "input_relative_std_median": float(np.median(inputs[band])),
+        "amplification_first_order_dual": float(np.median((relative / inputs)[band])),
+    }
+    if samples:
+        for method in ("dual", "inverse"):
+            try:
+                _, mc = monte_carlo(
+                    lambda a, b, m=method: fbs.decouple(a, b, interface=["hub:z"], method=m),
+                    [A, S],
+                    [uA, uS],
+                    n_samples=samples,
+                    seed=0,
+                )
+            except fbs.InterfaceError as err:  # inverse coupling needs internal DOFs of B
+                out[f"amplification_monte_carlo_{method}"] = None
+                out[f"{method}_not_possible"] = str(err)
+                continue
+            out[f"amplification_monte_carlo_{method}"] = float(
+                np.median((mc.std[:, 0, 0] / h / inputs)[band])
+            )
+        dual, inverse = (out[f"amplification_monte_carlo_{m}"] for m in ("dual", "inverse"))
+        out["inverse_over_direct"] = None if inverse is None else inverse / dual
     return out
 
 
@@ -212,12 +274,18 @@ def evaluate(bench: Bench) -> tuple[dict, dict, np.ndarray, np.ndarray]:
             ff, z("decoupled_full_wire_only"), t_full
         ),
     }
+    u = decoupled_uncertainty(bench, c, f, samples=AMPLIFICATION_SAMPLES)
+    summary["decoupled_tire_uncertainty"] = (
+        None if u is None else {k: v for k, v in u.items() if k != "std"}
+    )
     summary.update(bench.results())
     return summary, c, f, ff
 
 
-def write_figures(out, c: dict, f, ff, what: str) -> None:
-    """The decoupled tires against the tire alone, on hub z and on the full hub interface."""
+def write_figures(out, c: dict, f, ff, what: str, std=None) -> None:
+    """The decoupled tires against the tire alone, on hub z and on the full hub interface;
+    ``std``: the stinger-stock decoupled tire's first-order standard deviation (receptance),
+    drawn as a band."""
 
     def z(name):
         return c[name].response("hub:z", "hub:z")
@@ -232,7 +300,13 @@ def write_figures(out, c: dict, f, ff, what: str) -> None:
         out / "decoupled_tire_vertical.png",
         [
             Curve(f, acc(z("tire_alone")), "tire alone"),
-            Curve(f, acc(z("decoupled_stinger_stock")), "decoupled, stinger, stock spring", "--"),
+            Curve(
+                f,
+                acc(z("decoupled_stinger_stock")),
+                "decoupled, stinger, stock spring",
+                "--",
+                std=None if std is None else (2 * np.pi * f) ** 2 * std,
+            ),
             Curve(f, acc(z("decoupled_stinger_stiff")), "decoupled, stinger, stiff spring", ":"),
             Curve(f, acc(z("decoupled_overhead_wire")), "decoupled, overhead wire", "-."),
             Curve(f, acc(z("decoupled_spring_support")), "decoupled, spring support (wire)", "k:"),
@@ -383,6 +457,33 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
         f"error {summary['full_interface_wire_only_max_rel_error']:.2e} at {summary['full_interface_wire_only_worst_hz']:.2f} Hz "
         "(the corner off the car's pose by the missing static moment)",
     )
+    u = summary.get("decoupled_tire_uncertainty")
+    if u is not None:
+        t.row(
+            "decoupled tire's relative error from the sensor noise, stinger, stock spring",
+            "-",
+            f"median {100 * u['relative_std_median']:.3f} % over {UNCERTAINTY_BAND_HZ[0]:g}-"
+            f"{UNCERTAINTY_BAND_HZ[1]:g} Hz; {100 * u['relative_std_at_top_peak']:.3f} % at its "
+            f"{u['top_peak_hz']:.2f} Hz top",
+            NOT_RUN_NOISE,
+            f"first order (fbs.uncertainty); the inputs' combined median "
+            f"{100 * u['input_relative_std_median']:.3f} %",
+        )
+        inverse = u["amplification_monte_carlo_inverse"]
+        t.row(
+            "error amplification of direct decoupling, and inverse coupling's over it (hub z)",
+            "direct amplifies input error 5-10x less than inverse (§2.1.3.8.7)",
+            f"direct {u['amplification_monte_carlo_dual']:.3f} (first order "
+            f"{u['amplification_first_order_dual']:.3f}); inverse "
+            + (
+                f"{inverse:.3f}, {u['inverse_over_direct']:.2f}x direct"
+                if inverse is not None
+                else "not possible: it needs internal DOFs of the suspension measured on the car "
+                "as outputs and inputs, which the seed's hub-only tests do not have"
+            ),
+            NOT_RUN_NOISE,
+            f"predicted; Monte Carlo, {AMPLIFICATION_SAMPLES} draws of the measured FRFs' own errors",
+        )
     if measured:
         t.row(*coherence_row(summary))
     return t.rows
@@ -404,7 +505,15 @@ def main(argv=None) -> int:
         ),
     )
     write_summary(args.out, summary)
-    write_figures(args.out, c, f, ff, "measured" if measured else "linear twin")
+    u = decoupled_uncertainty(bench, c, f)
+    write_figures(
+        args.out,
+        c,
+        f,
+        ff,
+        "measured" if measured else "linear twin",
+        None if u is None else u["std"],
+    )
     if args.rerun:
         from rig.io.viewer import save_frfs
 

@@ -70,6 +70,7 @@ DIAGNOSTICS = (
     "force_n",
     "drive_history_n",
     "drive_limited",
+    "frf_variance",
 )
 #: Fixed-point iterations of the predicted coil drive of a force-controlled line of a model with
 #: friction elements (its quasi-linear load-cell force depends on the drive).
@@ -109,6 +110,39 @@ class LineResult:
     force_n: float  # the fundamental's amplitude of the force it was measured with (N)
     drive_history_n: np.ndarray  # (max_corrections + 1,) each drive tried, NaN after the last
     drive_limited: bool  # measured at the drive the hardware carries, below the level's
+    frf_variance: np.ndarray  # (n_out,) first-order E|dH|^2 of H from the sensor noise (receptance)
+
+
+def with_line_noise(
+    noise: SensorNoise, y: np.ndarray, force: np.ndarray, f_hz: float, line: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """A line's measured window with the sensors' noise added, seeded by the noise's seed and
+    the line: the response's own white noise, the accelerometer's at this line as displacement
+    (``/ omega^2``) and the load cell's."""
+    rng = np.random.default_rng([noise.seed, int(line)])
+    y = y + noise.response_rms * rng.standard_normal(y.shape)
+    force = force + noise.force_rms_n * rng.standard_normal(force.shape)
+    if noise.acceleration_rms_m_per_s2 > 0:
+        y = y + noise.acceleration_rms_m_per_s2 / (2 * math.pi * f_hz) ** 2 * rng.standard_normal(
+            y.shape
+        )
+    return y, force
+
+
+def frf_noise_variance(
+    noise: SensorNoise | None, H: np.ndarray, force_n: float, f_hz: float, n_samples: int
+) -> np.ndarray:
+    """First-order variance ``E|dH|^2`` (n_out,) of a line's receptance from the sensors' white
+    noise: a least-squares sine fit over ``n_samples`` samples estimates each of an amplitude's
+    cosine and sine parts with error variance ``2 sigma^2 / n`` (so ``E|dA|^2 = 4 sigma^2 / n``),
+    and ``dH = (dY - H dF) / F``; the response's noise in
+    displacement is its own and the accelerometer's at this line (``/ omega^2``)."""
+    if noise is None or force_n <= 0:
+        return np.zeros(np.shape(H))
+    sigma_y2 = (
+        noise.response_rms**2 + (noise.acceleration_rms_m_per_s2 / (2 * math.pi * f_hz) ** 2) ** 2
+    )
+    return 4.0 / n_samples * (sigma_y2 + np.abs(H) ** 2 * noise.force_rms_n**2) / force_n**2
 
 
 def _frf_of(y: np.ndarray, force: np.ndarray, f_hz: float, dt: float) -> np.ndarray:
@@ -434,22 +468,16 @@ class _Plan:
         end = halves / 2
         y_m, force_m = window(end - exc.measure_cycles, end)
         if noise is not None:
-            rng = np.random.default_rng([noise.seed, int(k)])
-            y_m = y_m + noise.response_rms * rng.standard_normal(y_m.shape)
-            force_m = force_m + noise.force_rms_n * rng.standard_normal(force_m.shape)
-            if (
-                noise.acceleration_rms_m_per_s2 > 0
-            ):  # an accelerometer's white noise, at this line, as displacement
-                y_m = y_m + noise.acceleration_rms_m_per_s2 / (
-                    2 * math.pi * f
-                ) ** 2 * rng.standard_normal(y_m.shape)
+            y_m, force_m = with_line_noise(noise, y_m, force_m, f, k)
         n_last = window(end - 1, end)[1].size
         fraction = sine_power_fraction(np.column_stack([y_m, force_m]), dt, f)
         drives = np.full(exc.max_corrections + 1, np.nan)
         drives[: len(history)] = history
+        H = _frf_of(y_m, force_m, f, dt)
+        force_amplitude = float(abs(sine_fit(force_m[:, None], dt, f)[0]))
         return LineResult(
             k,
-            _frf_of(y_m, force_m, f, dt),
+            H,
             (force_m[-n_last:].copy(), y_m[-n_last:].copy()),
             end,
             change,
@@ -457,9 +485,10 @@ class _Plan:
             bool(remaining <= exc.tolerance),
             fraction[:-1] * fraction[-1],
             drive,
-            float(abs(sine_fit(force_m[:, None], dt, f)[0])),
+            force_amplitude,
             drives,
             bool(drive >= self.cap[k]),
+            frf_noise_variance(noise, H, force_amplitude, f, force_m.size),
         )
 
     def _corrected_drive(self, drive: float, force: np.ndarray, k: int, label: str) -> float | None:
@@ -519,7 +548,9 @@ class SteppedSineResult:
     each line was measured at, ``force_n`` the amplitude of the force it was measured with (the
     load cell's fundamental, noise included), ``drive_history_n`` (n_lines, max_corrections + 1)
     every drive a force-controlled line tried, NaN after its last, ``drive_limited`` whether a
-    line was held at the drive the hardware carries (its force below the level). ``background_steps``: the
+    line was held at the drive the hardware carries (its force below the level), ``frf_variance``
+    (n_lines, n_out) the first-order variance of each receptance entry from the sensor noise
+    (`frf_noise_variance`; `uncertainty` gives it in the FRF's quantity). ``background_steps``: the
     steps of the undriven run, simulated once for all lines."""
 
     frf: fbs.FRF
@@ -537,6 +568,18 @@ class SteppedSineResult:
     force_n: np.ndarray
     drive_history_n: np.ndarray
     drive_limited: np.ndarray
+    frf_variance: np.ndarray
+
+    def uncertainty(self):
+        """The FRF's first-order uncertainty from the sensor noise (`frf_variance`, in the FRF's
+        quantity), as `fbs.uncertainty.FRFUncertainty` (the noise is circular: no pseudo-variance)."""
+        from fbs.frf import _ORDER
+        from fbs.uncertainty import FRFUncertainty
+
+        power = _ORDER[self.frf.quantity] - _ORDER["receptance"]
+        scale = (2 * np.pi * self.frf.frequency_hz) ** (2 * power)
+        variance = self.frf_variance[:, :, None] * scale[:, None, None]
+        return FRFUncertainty(variance, np.zeros_like(variance, dtype=complex))
 
     @property
     def diagnostics(self) -> dict:
@@ -561,6 +604,7 @@ class _Lines:
             "force_n": np.full(n, np.nan),
             "drive_history_n": np.full((n, corrections + 1), np.nan),
             "drive_limited": np.zeros(n, bool),
+            "frf_variance": np.zeros((n, n_out)),
         }
 
     def store(self, r: LineResult) -> None:

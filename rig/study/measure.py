@@ -188,6 +188,9 @@ class Bench:
         default_factory=dict
     )  # name -> rows of a shaker test that are its drive point
     frequency_hz: dict = field(default_factory=dict)  # name -> its lines
+    uncertainty: dict = field(
+        default_factory=dict
+    )  # name -> its FRF's first-order uncertainty from the sensor noise (a noisy shaker test)
     timestep_s: float | None = None
     seconds: float = 0.0
 
@@ -258,6 +261,8 @@ class Bench:
                 )
             frf = results[0].frf
             self.coherence[name] = results[0].coherence[:, :, None]
+            if self.measurement.noise:
+                self.uncertainty[name] = results[0].uncertainty()
             self.frequency_hz[name] = np.asarray(f, float)
             self.drive_rows[name] = [i for i, out in enumerate(outputs) if out == frf.inputs[0]]
         self._done(name, t0)

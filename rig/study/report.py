@@ -54,6 +54,7 @@ class Curve:
         None  # lines to mark (a stepped sine's unsettled lines), drawn as x
     )
     coherence: np.ndarray | None = None  # (n_freq,) 0-1, drawn in a third panel if any curve has it
+    std: np.ndarray | None = None  # (n_freq,) the response's standard deviation: a +/-2 sigma band
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -267,6 +268,18 @@ def bode_axes(
         mag = np.abs(c.response)
         db = 20 * np.log10(np.where(mag > 0, mag, np.nan))
         (line,) = ax_m.semilogx(c.frequency_hz, db, c.style, label=c.label)
+        if c.std is not None:
+            upper = 20 * np.log10(mag + 2 * c.std)
+            lower = 20 * np.log10(np.clip(mag - 2 * c.std, mag * 1e-3, None))
+            ax_m.fill_between(
+                c.frequency_hz,
+                lower,
+                upper,
+                color=line.get_color(),
+                alpha=0.25,
+                linewidth=0,
+                label=f"{c.label}: +/-2 sigma (sensor noise)",
+            )
         phase = np.degrees(np.unwrap(np.angle(c.response)))
         ax_p.semilogx(c.frequency_hz, phase, c.style, color=line.get_color())
         if c.coherence is not None:
