@@ -175,7 +175,7 @@ def decoupled_uncertainty(bench: Bench, c: dict, f, *, samples: int = 0) -> dict
         (uA.std[:, 0, 0] / np.abs(A.H[:, 0, 0])) ** 2
         + (uS.std[:, 0, 0] / np.abs(S.H[:, 0, 0])) ** 2
     )
-    k_top = int(np.argmax(np.where(band, h, 0.0)))
+    k_top = int(np.argmax(np.where(band, h * f**2, 0.0)))  # the accelerance's top
     out = {
         "std": u.std[:, 0, 0],
         "relative_std_median": float(np.median(relative[band])),
