@@ -6,6 +6,7 @@
             --f-min F --f-max F --df F --level N --out FILE.h5 [--averages N] [--seed S] [--tail-s T]
             [--open-loop] [--noise none|datasheet] [--rerun FILE.rrd] [--spawn] [--resume]
     rig show FILE.h5 [FILE.h5 ...] [--png FILE.png | --no-png] [--force] [--unsettled]
+             [--rerun OUT.rrd --ods F ... --modes F_MIN F_MAX]
     rig export FILE.h5 --uff FILE.uff
     rig import FILE.uff --out FILE.h5
     rig modes FILE.h5 [--f-min F --f-max F] [--json OUT] [--png FILE | --no-png] [--no-mac]
@@ -624,6 +625,10 @@ def cmd_show(args) -> int:
     files = args.file
     if len(set(map(str, files))) != len(files):
         raise UsageError("rig show: a file is named twice")
+    _check_writable(args.rerun, "--rerun")
+    _check_viewer(args)
+    if args.rerun is None and (args.ods or args.modes):
+        raise UsageError("--ods and --modes animate shapes in a recording: give --rerun FILE.rrd")
     several = len(files) > 1
     groups = {}
     for file in files:  # every file read (and refused, naming it) before anything is drawn
@@ -698,6 +703,8 @@ def cmd_show(args) -> int:
                 )
     for note in notes:
         print(note)
+    if args.rerun is not None:
+        _animate_shapes(args, files[0], groups)
     if kept is not None:
         print(f"{kept} exists and is left as it is (--force redraws it, --png draws elsewhere)")
     if png is None:
@@ -716,6 +723,53 @@ def cmd_show(args) -> int:
         raise UsageError(f"--png {png}: cannot write it ({err.strerror or err})") from None
     print(f"wrote {png}")
     return 0
+
+
+def _animate_shapes(args, file: Path, groups: dict) -> None:
+    """`rig show --rerun`: the file's FRFs, and its operating deflection shapes (``--ods``) and
+    identified modes (``--modes F_MIN F_MAX``) as the twin's bodies moving, one cycle of each
+    in turn on the timeline ``time`` (one second a shape), with the shape's name logged."""
+    import rerun as rr
+
+    from .identification import identify_modes
+    from .io.viewer import close_recording, log_frf, log_model, open_recording
+    from .shapes import file_shapes, joint_motion, shape_frames, shape_stills
+
+    name, item = next(iter(groups.items()))
+    parameters = (item.provenance or {}).get("parameters", {})
+    if not parameters.get("config") or parameters.get("command") not in ("run", "linear"):
+        raise UsageError(
+            f"--rerun animates a rig run or rig linear file (its model); {file} says no configuration"
+        )
+    translational = [o for o in item.frf.outputs if o.rpartition(":")[2] in ("x", "y", "z")]
+    frf = item.frf.select(translational, item.frf.inputs[:1])
+    options = {k: v for k, v in parameters.get("options", {}).items() if v is not None}
+    if "friction" in options:
+        options["friction"] = False
+    model = _build(parameters["config"], options)
+    modes = identify_modes(frf, *args.modes).modes if args.modes else []
+    shapes = file_shapes(frf, args.ods or [], modes)
+    if not shapes:
+        raise UsageError(
+            "--rerun with rig show animates shapes: give --ods F ... or --modes F_MIN F_MAX"
+        )
+    rec = open_recording(args.rerun)
+    frames, times = [], []
+    for k, (label, response) in enumerate(shapes):
+        q = shape_frames(model, joint_motion(model, frf.outputs, response))
+        frames.append(q)
+        times.append(k + np.arange(q.shape[0]) / q.shape[0])
+        rec.set_time("time", duration=float(k))
+        rec.log("shapes/name", rr.TextLog(label))
+        print(f"  {k + 1}. {label}: t = {k}-{k + 1} s")
+    log_model(rec, model, np.vstack(frames), np.concatenate(times))
+    for group, stored in groups.items():
+        log_frf(rec, group, stored.frf)
+    close_recording(rec)
+    print(f"wrote {args.rerun}")
+    still = args.rerun.with_name(f"{args.rerun.stem}_shapes.png")
+    shape_stills(still, frf.outputs, shapes)
+    print(f"wrote {still} (a still of each shape)")
 
 
 def cmd_export(args) -> int:
@@ -1146,6 +1200,27 @@ def _parser() -> argparse.ArgumentParser:
     )
     show.add_argument("--no-png", action="store_true", help="print the table only")
     show.add_argument("--force", action="store_true", help="overwrite the figure if it exists")
+    show.add_argument(
+        "--rerun",
+        type=Path,
+        metavar="FILE.rrd",
+        help="a rerun recording of the FRFs and the corner moving in each shape asked for "
+        "(--ods, --modes), one cycle each, driven by the measured responses at the file's points",
+    )
+    show.add_argument(
+        "--ods",
+        type=float,
+        nargs="+",
+        metavar="F",
+        help="operating deflection shapes at these frequencies (Hz)",
+    )
+    show.add_argument(
+        "--modes",
+        type=float,
+        nargs=2,
+        metavar=("F_MIN", "F_MAX"),
+        help="also animate the modes identified in this band (rig modes)",
+    )
     show.add_argument(
         "--unsettled",
         action="store_true",
