@@ -43,3 +43,39 @@ def test_the_decoupled_tires_first_order_error_is_its_monte_carlo_and_inverse_ne
     )
     assert u["amplification_first_order_dual"] > 1.0  # decoupling amplifies the inputs' error
     assert study.decoupled_uncertainty(SimpleNamespace(uncertainty={}), cases, f) is None
+
+
+def test_the_formulations_error_amplification_with_the_sprung_mass_as_internal_dof():
+    """suspension_known's comparison: inverse coupling (the sprung mass its internal DOF) and
+    direct decoupling (on the interface, and extended by the sprung mass) of the linear twin,
+    each input entry given the same random error. Direct decoupling on the interface alone
+    amplifies as its first-order propagation says, and inverse coupling amplifies most (the
+    direction of the seed's cited claim)."""
+    import rig
+    from fbs.uncertainty import MagnitudePhaseNoise, decouple_with_uncertainty
+
+    study = load_study("seed/suspension_known.py")
+    e = study.error_amplification_with_an_internal_dof(samples=400)
+    f = np.arange(study.UNCERTAINTY_BAND_HZ[0], study.UNCERTAINTY_BAND_HZ[1] + 1e-9, 0.5)
+    hub = ["hub:z"]
+    A = rig.linear_frf(
+        rig.build("assembled", excitation="virtual", friction=False),
+        inputs=hub,
+        outputs=hub,
+        frequency_hz=f,
+    )
+    S = rig.linear_frf(
+        rig.build("suspension_only", support="dead_load", friction=False),
+        inputs=hub,
+        outputs=hub,
+        frequency_hz=f,
+    )
+    noise = MagnitudePhaseNoise(*study.COMPARISON_INPUT_ERROR)
+    tire, u = decouple_with_uncertainty(A, S, noise, noise, interface=hub)
+    input_error = np.hypot(
+        study.COMPARISON_INPUT_ERROR[0], np.radians(study.COMPARISON_INPUT_ERROR[1])
+    )
+    first_order = np.median(u.std[:, 0, 0] / np.abs(tire.H[:, 0, 0])) / input_error
+    assert e["direct_interface_only"]["amplification"] == pytest.approx(first_order, rel=0.1)
+    assert e["inverse"]["amplification"] > e["direct_extended"]["amplification"]
+    assert e["inverse_over_direct_extended"] > 1.0

@@ -238,7 +238,7 @@ def test_unknown_labels_name_the_valid_ones(model):
     with pytest.raises(LabelError) as info:
         rig.linear_frf(m, inputs=["shaker"], outputs=["hub:z"], frequency_hz=[10.0])
     assert str(info.value) == (
-        "input label 'shaker' has no actuator in this configuration; inputs: hub:rx, hub:ry, hub:rz, hub:x, hub:y, hub:z"
+        "input label 'shaker' has no actuator in this configuration; inputs: hub:rx, hub:ry, hub:rz, hub:x, hub:y, hub:z, sprung:z"
     )
 
 

@@ -206,6 +206,62 @@ def decoupled_uncertainty(bench: Bench, c: dict, f, *, samples: int = 0) -> dict
     return out
 
 
+#: The input error of the formulations' comparison: relative magnitude, phase (deg) per entry.
+COMPARISON_INPUT_ERROR = (0.01, 0.5)
+
+
+def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
+    """Voormeeren's comparison (seed §2.1.3.8.7: direct decoupling amplifies input error 5-10x
+    less than inverse coupling), which needs an internal DOF of the suspension measured on the
+    car: on the linear twin's car and suspension (dead-load support), each driven and read at
+    hub z and at the sprung mass (an ideal force there), every entry given the same random
+    error (`COMPARISON_INPUT_ERROR`), Monte Carlo of the decoupled tire's hub z by inverse
+    coupling (the sprung mass the internal DOF), by direct decoupling on the interface alone and
+    with the sprung mass as an extended DOF: each one's median relative error over the input's,
+    in `UNCERTAINTY_BAND_HZ`, and its largest error against the tire alone without noise."""
+    f = np.arange(UNCERTAINTY_BAND_HZ[0], UNCERTAINTY_BAND_HZ[1] + 1e-9, 0.5)
+    dofs = ["hub:z", "sprung:z"]
+    car = rig.build("assembled", excitation="virtual", friction=False)
+    suspension = rig.build("suspension_only", support="dead_load", friction=False)
+    A = rig.linear_frf(car, inputs=dofs, outputs=dofs, frequency_hz=f)
+    S = rig.linear_frf(suspension, inputs=dofs, outputs=dofs, frequency_hz=f)
+    tire = rig.linear_frf(
+        rig.build("tire_only", excitation="virtual"),
+        inputs=["hub:z"],
+        outputs=["hub:z"],
+        frequency_hz=f,
+    ).H[:, 0, 0]
+    noise = fbs.uncertainty.MagnitudePhaseNoise(*COMPARISON_INPUT_ERROR)
+    input_error = math.hypot(COMPARISON_INPUT_ERROR[0], math.radians(COMPARISON_INPUT_ERROR[1]))
+    hub = ["hub:z"]
+    methods = {
+        "inverse": lambda a, b: fbs.decouple(
+            a, b, interface=hub, method="inverse", extended=["sprung:z"]
+        ),
+        "direct_interface_only": lambda a, b: fbs.decouple(
+            a.select(hub, hub), b.select(hub, hub), interface=hub
+        ),
+        "direct_extended": lambda a, b: fbs.decouple(a, b, interface=hub, extended=["sprung:z"]),
+    }
+    out = {
+        "input_error": {
+            "magnitude_rel": COMPARISON_INPUT_ERROR[0],
+            "phase_deg": COMPARISON_INPUT_ERROR[1],
+        }
+    }
+    for name, fn in methods.items():
+        z = lambda a, b, fn=fn: fn(a, b).select(hub, hub)  # noqa: E731 - one entry of it
+        _, u = monte_carlo(z, [A, S], [noise, noise], n_samples=samples, seed=0)
+        h = z(A, S).H[:, 0, 0]
+        out[name] = {
+            "amplification": float(np.median(u.std[:, 0, 0] / np.abs(h)) / input_error),
+            "error_against_tire_alone": float(np.abs(h - tire).max() / np.abs(tire).max()),
+        }
+    for name in ("direct_interface_only", "direct_extended"):
+        out[f"inverse_over_{name}"] = out["inverse"]["amplification"] / out[name]["amplification"]
+    return out
+
+
 def steer_and_spin_modes_hz() -> list[float]:
     """The assembled car's modes in 10-30 Hz other than its first vertical (bearing) mode."""
     modes = linear_modes(rig.build("assembled", stinger="short", friction=False))
@@ -274,6 +330,7 @@ def evaluate(bench: Bench) -> tuple[dict, dict, np.ndarray, np.ndarray]:
             ff, z("decoupled_full_wire_only"), t_full
         ),
     }
+    summary["error_amplification_internal_dof"] = error_amplification_with_an_internal_dof()
     u = decoupled_uncertainty(bench, c, f, samples=AMPLIFICATION_SAMPLES)
     summary["decoupled_tire_uncertainty"] = (
         None if u is None else {k: v for k, v in u.items() if k != "std"}
@@ -484,6 +541,20 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
             NOT_RUN_NOISE,
             f"predicted; Monte Carlo, {AMPLIFICATION_SAMPLES} draws of the measured FRFs' own errors",
         )
+    t.add(
+        "error amplification with the sprung mass as internal DOF: inverse / direct (extended) / "
+        "direct (interface only)",
+        "direct 5-10x less than inverse (§2.1.3.8.7)",
+        "error_amplification_internal_dof",
+        lambda e: (
+            f"{e['inverse']['amplification']:.1f} / {e['direct_extended']['amplification']:.1f} / "
+            f"{e['direct_interface_only']['amplification']:.1f}: direct "
+            f"{e['inverse_over_direct_extended']:.1f}x / {e['inverse_over_direct_interface_only']:.1f}x less"
+        ),
+        "linear twin, 1 % / 0.5 deg error on every entry, Monte Carlo; inverse coupling's own error "
+        "against the tire alone (no noise): "
+        f"{summary['error_amplification_internal_dof']['inverse']['error_against_tire_alone']:.2f}",
+    )
     if measured:
         t.row(*coherence_row(summary))
     return t.rows

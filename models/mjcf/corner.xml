@@ -208,5 +208,9 @@
     <motor name="f:hub:rx" site="hub" gear="0 0 0 1 0 0"/>
     <motor name="f:hub:ry" site="hub" gear="0 0 0 0 1 0"/>
     <motor name="f:hub:rz" site="hub" gear="0 0 0 0 0 1"/>
+    <!-- An ideal vertical force on the sprung mass at its accelerometer (the real rig had
+         none): the internal DOF an inverse coupling of the suspension needs measured on the
+         car (suspension_known's error-amplification comparison). -->
+    <motor name="f:sprung:z" site="acc_sprung" gear="0 0 1 0 0 0"/>
   </actuator>
 </mujoco>

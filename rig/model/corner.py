@@ -121,6 +121,7 @@ class Corner:
         attach(spec.body("bearing_plate"), corner, "chassis", "corner/")
         for axis in DOF_AXES:
             spec.actuator(f"corner/f:hub:{axis}").refsite = "corner_frame"
+        spec.actuator("corner/f:sprung:z").refsite = "corner_frame"
         if self.damper == "emptied" and self.dissipation == "physical":
             seal = calib["seal_friction"]
             add_iwan(
