@@ -582,8 +582,10 @@ def test_progress_off_a_terminal_is_a_line_per_tenth():
 @pytest.mark.slow
 def test_sdynpy_reads_the_uff_export_to_the_same_nodes_and_numbers(tmp_path):
     """SDynPy's `readuff` (installed by `make test`, requirements-test.lock), a peer reader,
-    reads `rig export`'s records back: each label's node and direction from `UFF_NODES`, the
-    reference hub:z +3, the same complex numbers and frequencies. Run in its own process: SDynPy
+    reads `rig export`'s records back: the SI units (164), the nodes and their coordinates
+    (2411), the wireframe (82), each label's node and direction from `UFF_NODES`, the reference
+    hub:z +3, the unit labels and exponents, the same complex numbers and even frequencies, and
+    the coherence (58, function type 6). Run in its own process: SDynPy
     starts Qt, which needs an offscreen platform without a display."""
     import json
     import os
@@ -600,14 +602,24 @@ def test_sdynpy_reads_the_uff_export_to_the_same_nodes_and_numbers(tmp_path):
         ["hub:z"],
         "accelerance",
     )
-    write_frfs(tmp_path / "car.h5", {"assembled": StoredFRF(car)})
+    coherence = np.linspace(0.5, 1.0, 10)[:, None, None] * np.ones((1, 3, 1))
+    write_frfs(tmp_path / "car.h5", {"assembled": StoredFRF(car, coherence)})
     assert main(["export", str(tmp_path / "car.h5"), "--uff", str(tmp_path / "car.uff")]) == 0
     script = (
         "import json, sys, numpy as np\n"
         "from sdynpy.fileio.sdynpy_uff import readuff\n"
-        "recs = readuff(sys.argv[1])[58]\n"
-        "print(json.dumps([[int(r.response_node), int(r.response_direction), int(r.reference_node), int(r.reference_direction),"
-        " np.asarray(r.ordinate).real.tolist(), np.asarray(r.ordinate).imag.tolist(), np.asarray(r.abscissa).tolist()] for r in recs]))\n"
+        "d = readuff(sys.argv[1])\n"
+        "frf = [r for r in d[58] if r.function_type == 4]\n"
+        "coh = [r for r in d[58] if r.function_type == 6]\n"
+        "print(json.dumps({'units': d[164][0].units_code,"
+        " 'nodes': np.asarray(d[2411][0].node_labels).tolist(),"
+        " 'xyz': np.asarray(d[2411][0].coordinates).tolist(),"
+        " 'lines': [int(n) for n in d[82][0].nodes],"
+        " 'labels': [frf[0].ordinate_num_units_label, frf[0].ordinate_den_units_label,"
+        " frf[0].abscissa_units_label, frf[0].ordinate_num_length_exponent, frf[0].ordinate_den_force_exponent],"
+        " 'coherence': [np.asarray(r.ordinate).real.tolist() for r in coh],"
+        " 'frf': [[int(r.response_node), int(r.response_direction), int(r.reference_node), int(r.reference_direction),"
+        " np.asarray(r.ordinate).real.tolist(), np.asarray(r.ordinate).imag.tolist(), np.asarray(r.abscissa).tolist()] for r in frf]}))\n"
     )
     env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR=str(tmp_path))
     done = subprocess.run(
@@ -621,10 +633,18 @@ def test_sdynpy_reads_the_uff_export_to_the_same_nodes_and_numbers(tmp_path):
         "SDynPy could not read the export (is requirements-test.lock installed? make test does):\n"
         + done.stderr[-1500:]
     )
-    records = json.loads(done.stdout.strip().splitlines()[-1])
+    read = json.loads(done.stdout.strip().splitlines()[-1])
+    assert read["units"] == 1  # SI
+    assert sorted(read["nodes"]) == [1, 2, 3] and len(read["xyz"]) == 3
+    assert set(n for n in read["lines"] if n) <= {1, 2, 3} and read["lines"]
+    assert read["labels"] == ["m/s^2", "N", "Hz", 1, 1]
+    assert len(read["coherence"]) == 3
+    np.testing.assert_allclose(read["coherence"][0], coherence[:, 0, 0], rtol=1e-12)
+    records = read["frf"]
     assert len(records) == 3
     for k, (rsp_node, rsp_dir, ref_node, ref_dir, real, imag, x) in enumerate(records):
         assert (rsp_node, rsp_dir) == (UFF_NODES[car.outputs[k].split(":")[0]], 3)
         assert (ref_node, ref_dir) == (UFF_NODES["hub"], 3)
         np.testing.assert_allclose(np.array(real) + 1j * np.array(imag), car.H[:, k, 0], rtol=1e-12)
         np.testing.assert_allclose(x, f)
+        assert np.allclose(np.diff(x), np.diff(x)[0])  # the even abscissa, as written

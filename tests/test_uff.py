@@ -42,7 +42,7 @@ def test_the_export_carries_si_units_even_abscissa_coherence_and_geometry(tmp_pa
         },
     )
     sets = pyuff.UFF(str(uff)).read_sets()
-    assert [d["type"] for d in sets[:3]] == [164, 15, 82]
+    assert [d["type"] for d in sets[:4]] == [164, 15, 2411, 82]
     assert sets[0]["units_code"] == 1
     nodes = dict(
         zip(
@@ -54,7 +54,8 @@ def test_the_export_carries_si_units_even_abscissa_coherence_and_geometry(tmp_pa
     where = point_positions_m(["hub", "unsprung", "sprung"])
     for point, xyz in where.items():
         np.testing.assert_allclose(nodes[UFF_NODES[point]], xyz, atol=1e-5)
-    lines = [n for n in sets[2]["nodes"] if n]
+    np.testing.assert_allclose(sets[2]["x"], sets[1]["x"], atol=1e-5)  # 2411: the same nodes
+    lines = [n for n in sets[3]["nodes"] if n]
     assert set(lines) <= set(nodes) and len(lines) >= 2
     frfs = [d for d in sets if d["type"] == 58 and d["func_type"] == 4]
     cohs = [d for d in sets if d["type"] == 58 and d["func_type"] == 6]

@@ -1,5 +1,5 @@
 """UFF export (via pyuff), for Simcenter Testlab, MEscope, pyFBS and SDynPy users: units (164),
-the points' geometry (15, 82) and the FRFs and their coherence (58); `fbs.read_uff` reads the
+the points' geometry (15, 2411, 82) and the FRFs and their coherence (58); `fbs.read_uff` reads the
 FRFs back.
 
 One function record per FRF entry: response node and direction from the output label, reference
@@ -128,8 +128,8 @@ def _rotational(label: str) -> bool:
 
 
 def export_uff(h5_path: str | Path, uff_path: str | Path) -> int:
-    """Write an FRF file as UFF: its units (dataset 164, SI), the geometry of its points (15:
-    nodes; 82: the wireframe), each FRF entry (58, function type 4; SI unit labels and
+    """Write an FRF file as UFF: its units (dataset 164, SI), the geometry of its points (15 and
+    2411: nodes, the readers that take one or the other; 82: the wireframe), each FRF entry (58, function type 4; SI unit labels and
     exponents, even abscissa where the lines are even, the estimator on ID line 5, H2 marked)
     and each stored coherence (58, function type 6). Returns the number of records."""
     groups = read_frfs(h5_path)
@@ -158,19 +158,20 @@ def export_uff(h5_path: str | Path, uff_path: str | Path) -> int:
     if placed:
         numbers = [n for n, p in nodes.items() if p in placed]
         xyz = np.array([placed[nodes[n]] for n in numbers])
-        out.write_sets(
-            pyuff.prepare_15(
-                node_nums=numbers,
-                def_cs=[0] * len(numbers),
-                disp_cs=[0] * len(numbers),
-                color=[1] * len(numbers),
-                x=xyz[:, 0],
-                y=xyz[:, 1],
-                z=xyz[:, 2],
-            ),
-            mode="add",
-        )
-        count += 1
+        for prepare in (pyuff.prepare_15, pyuff.prepare_2411):  # single and double precision
+            out.write_sets(
+                prepare(
+                    node_nums=numbers,
+                    def_cs=[0] * len(numbers),
+                    disp_cs=[0] * len(numbers),
+                    color=[1] * len(numbers),
+                    x=xyz[:, 0],
+                    y=xyz[:, 1],
+                    z=xyz[:, 2],
+                ),
+                mode="add",
+            )
+            count += 1
         by_point = {p: n for n, p in nodes.items()}
         trace = []
         for a, b in _LINES:
