@@ -159,7 +159,10 @@ def read_uff_coherence(
     records = {g: e for (g, _), e in _gather(path, nodes, _COHERENCE_FUNCTION).items()}
     out: dict[str, np.ndarray | None] = {}
     for name, frf in frfs.items():
-        entry = records.get(name) or records.get(name.rsplit("_", 1)[0])
+        group, _, suffix = name.rpartition("_")
+        entry = records.get(name) or (
+            records.get(group) if suffix in UFF_QUANTITIES.values() else None
+        )
         if entry is None or entry["x"].shape != frf.frequency_hz.shape:
             out[name] = None
             continue

@@ -10,7 +10,7 @@
     rig export FILE.h5 --uff FILE.uff
     rig import FILE.uff --out FILE.h5
     rig modes FILE.h5 [--f-min F --f-max F] [--json OUT] [--png FILE | --no-png] [--no-mac]
-    rig decouple ASSEMBLED.h5 KNOWN.h5 [--interface hub:z ...] [--method dual|primal|hybrid|inverse] --out OTHER.h5
+    rig decouple ASSEMBLED.h5 KNOWN.h5 [--interface hub:z ...] [--method dual|primal|hybrid] --out OTHER.h5
     rig couple A.h5 B.h5 [...] [--interface hub:z ...] --out COUPLED.h5
     rig sweep SPEC.toml --out DIR [--executor local|dask|ray] [--address HOST:PORT] [--workers N] [--resume]
 
@@ -768,8 +768,11 @@ def _animate_shapes(args, file: Path, groups: dict) -> None:
     close_recording(rec)
     print(f"wrote {args.rerun}")
     still = args.rerun.with_name(f"{args.rerun.stem}_shapes.png")
-    shape_stills(still, frf.outputs, shapes)
-    print(f"wrote {still} (a still of each shape)")
+    if still.exists() and not args.force:
+        print(f"{still} exists and is left as it is (--force redraws it)")
+    else:
+        shape_stills(still, frf.outputs, shapes)
+        print(f"wrote {still} (a still of each shape)")
 
 
 def cmd_export(args) -> int:
@@ -889,11 +892,17 @@ def cmd_modes(args) -> int:
         "modes": rows,
         "twin_modes": [{"frequency_hz": f, "damping_ratio": z} for f, z, _ in twin],
     }
+    for path, what in ((args.json, "--json"), (None if args.no_png else args.png, "--png")):
+        if path is not None and path.exists() and not args.force:
+            raise UsageError(f"{what} {path} exists; --force overwrites it")
     if args.json is not None:
         _check_writable(args.json, "--json")
         args.json.write_text(json.dumps(summary, indent=1) + "\n")
         print(f"wrote {args.json}")
     png = None if args.no_png else args.png or args.file.with_name(f"{args.file.stem}_modes.png")
+    if png is not None and png.exists() and not args.force and args.png is None:
+        print(f"{png} exists and is left as it is (--force redraws it)")
+        png = None
     if png is not None:
         _check_writable(png, "--png")
         stability_figure(png, fit, frf, f"{args.file.name}: stability diagram, {names[0]}")
@@ -1251,6 +1260,7 @@ def _parser() -> argparse.ArgumentParser:
     modes.add_argument(
         "--no-mac", action="store_true", help="skip the twin's modes (no model is built)"
     )
+    modes.add_argument("--force", action="store_true", help="overwrite --json and the figure")
     imp = sub.add_parser(
         "import", help="a UFF58 file's FRFs (and coherence) as an FRF file (fbs.read_uff)"
     )
@@ -1271,7 +1281,11 @@ def _parser() -> argparse.ArgumentParser:
     decouple.add_argument("known", type=Path, help="the known subsystem's FRF file")
     decouple.add_argument("--interface", nargs="+", default=["hub:z"], help=interface_help)
     decouple.add_argument(
-        "--method", choices=fbs.METHODS, default="dual", help="decoupling (default %(default)s)"
+        "--method",
+        choices=[m for m in fbs.METHODS if m != "inverse"],
+        default="dual",
+        help="decoupling (default %(default)s; inverse coupling needs internal DOFs of the known "
+        "subsystem, which the files' interface-only FRFs do not carry: fbs.decouple does it)",
     )
     decouple.add_argument(
         "--assembled-group", help="the assembled file's group, if it holds several"

@@ -135,7 +135,7 @@ def identify_modes(
     for k in range(fn.shape[1]):
         present = fn[:, k] > 0
         if present.any():
-            orders.append(k)
+            orders.append(k + 1)
             freqs.append(fn[present, k].copy())
             flags.append(stable[present, k].copy())
     lo, hi = max(f_min_hz, band.frequency_hz[0]), min(f_max_hz, band.frequency_hz[-1])
@@ -147,7 +147,8 @@ def identify_modes(
     for _, _, _, (k, f_n, zeta) in picked:
         w = 2 * np.pi * f_n
         pole = complex(-zeta * w, w * math.sqrt(1 - zeta**2))
-        pole_ind.append([k, int(np.argmin(np.abs(np.asarray(model.all_poles[k]) - pole)))])
+        order = k + 1  # sdypy-EMA's stability column k holds the poles of all_poles[k + 1]
+        pole_ind.append([order, int(np.argmin(np.abs(np.asarray(model.all_poles[order]) - pole)))])
     model.pole_ind = np.asarray(pole_ind, dtype=int)
     with _quiet():
         model.get_constants(method="lsfd", whose_poles="own", FRF_ind="all")

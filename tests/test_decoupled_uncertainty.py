@@ -70,12 +70,17 @@ def test_the_formulations_error_amplification_with_the_sprung_mass_as_internal_d
         outputs=hub,
         frequency_hz=f,
     )
-    noise = MagnitudePhaseNoise(*study.COMPARISON_INPUT_ERROR)
+    noise = MagnitudePhaseNoise(
+        study.COMPARISON_MAGNITUDE_ERROR_REL, study.COMPARISON_PHASE_ERROR_DEG
+    )
     tire, u = decouple_with_uncertainty(A, S, noise, noise, interface=hub)
     input_error = np.hypot(
-        study.COMPARISON_INPUT_ERROR[0], np.radians(study.COMPARISON_INPUT_ERROR[1])
+        study.COMPARISON_MAGNITUDE_ERROR_REL, np.radians(study.COMPARISON_PHASE_ERROR_DEG)
     )
     first_order = np.median(u.std[:, 0, 0] / np.abs(tire.H[:, 0, 0])) / input_error
     assert e["direct_interface_only"]["amplification"] == pytest.approx(first_order, rel=0.1)
     assert e["inverse"]["amplification"] > e["direct_extended"]["amplification"]
     assert e["inverse_over_direct_extended"] > 1.0
+    for name in ("direct_extended", "direct_interface_only"):
+        ratio = e[f"inverse_over_{name}"]
+        assert (e[f"seed_claim_{name}"] == "confirmed") == (5.0 <= ratio <= 10.0)

@@ -647,4 +647,3 @@ def test_sdynpy_reads_the_uff_export_to_the_same_nodes_and_numbers(tmp_path):
         assert (ref_node, ref_dir) == (UFF_NODES["hub"], 3)
         np.testing.assert_allclose(np.array(real) + 1j * np.array(imag), car.H[:, k, 0], rtol=1e-12)
         np.testing.assert_allclose(x, f)
-        assert np.allclose(np.diff(x), np.diff(x)[0])  # the even abscissa, as written

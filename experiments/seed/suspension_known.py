@@ -206,8 +206,12 @@ def decoupled_uncertainty(bench: Bench, c: dict, f, *, samples: int = 0) -> dict
     return out
 
 
-#: The input error of the formulations' comparison: relative magnitude, phase (deg) per entry.
-COMPARISON_INPUT_ERROR = (0.01, 0.5)
+#: The input error of the formulations' comparison, on every entry.
+COMPARISON_MAGNITUDE_ERROR_REL = 0.01
+COMPARISON_PHASE_ERROR_DEG = 0.5
+#: The seed's cited range (§2.1.3.8.7): direct decoupling amplifies input error this many times
+#: less than inverse coupling.
+SEED_DIRECT_ADVANTAGE = (5.0, 10.0)
 
 
 def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
@@ -215,7 +219,7 @@ def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
     less than inverse coupling), which needs an internal DOF of the suspension measured on the
     car: on the linear twin's car and suspension (dead-load support), each driven and read at
     hub z and at the sprung mass (an ideal force there), every entry given the same random
-    error (`COMPARISON_INPUT_ERROR`), Monte Carlo of the decoupled tire's hub z by inverse
+    error (`COMPARISON_MAGNITUDE_ERROR_REL`, `COMPARISON_PHASE_ERROR_DEG`), Monte Carlo of the decoupled tire's hub z by inverse
     coupling (the sprung mass the internal DOF), by direct decoupling on the interface alone and
     with the sprung mass as an extended DOF: each one's median relative error over the input's,
     in `UNCERTAINTY_BAND_HZ`, and its largest error against the tire alone without noise."""
@@ -231,8 +235,12 @@ def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
         outputs=["hub:z"],
         frequency_hz=f,
     ).H[:, 0, 0]
-    noise = fbs.uncertainty.MagnitudePhaseNoise(*COMPARISON_INPUT_ERROR)
-    input_error = math.hypot(COMPARISON_INPUT_ERROR[0], math.radians(COMPARISON_INPUT_ERROR[1]))
+    noise = fbs.uncertainty.MagnitudePhaseNoise(
+        COMPARISON_MAGNITUDE_ERROR_REL, COMPARISON_PHASE_ERROR_DEG
+    )
+    input_error = math.hypot(
+        COMPARISON_MAGNITUDE_ERROR_REL, math.radians(COMPARISON_PHASE_ERROR_DEG)
+    )
     hub = ["hub:z"]
     methods = {
         "inverse": lambda a, b: fbs.decouple(
@@ -245,8 +253,8 @@ def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
     }
     out = {
         "input_error": {
-            "magnitude_rel": COMPARISON_INPUT_ERROR[0],
-            "phase_deg": COMPARISON_INPUT_ERROR[1],
+            "magnitude_rel": COMPARISON_MAGNITUDE_ERROR_REL,
+            "phase_deg": COMPARISON_PHASE_ERROR_DEG,
         }
     }
     for name, fn in methods.items():
@@ -257,8 +265,13 @@ def error_amplification_with_an_internal_dof(samples: int = 300) -> dict:
             "amplification": float(np.median(u.std[:, 0, 0] / np.abs(h)) / input_error),
             "error_against_tire_alone": float(np.abs(h - tire).max() / np.abs(tire).max()),
         }
+    lo, hi = SEED_DIRECT_ADVANTAGE
     for name in ("direct_interface_only", "direct_extended"):
-        out[f"inverse_over_{name}"] = out["inverse"]["amplification"] / out[name]["amplification"]
+        ratio = out["inverse"]["amplification"] / out[name]["amplification"]
+        out[f"inverse_over_{name}"] = ratio
+        out[f"seed_claim_{name}"] = (
+            "confirmed" if lo <= ratio <= hi else f"refuted: {ratio:.1f}x, outside {lo:g}-{hi:g}x"
+        )
     return out
 
 
@@ -549,7 +562,9 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
         lambda e: (
             f"{e['inverse']['amplification']:.1f} / {e['direct_extended']['amplification']:.1f} / "
             f"{e['direct_interface_only']['amplification']:.1f}: direct "
-            f"{e['inverse_over_direct_extended']:.1f}x / {e['inverse_over_direct_interface_only']:.1f}x less"
+            f"{e['inverse_over_direct_extended']:.1f}x / {e['inverse_over_direct_interface_only']:.1f}x less; "
+            f"seed's 5-10x: extended {e['seed_claim_direct_extended']}, interface only "
+            f"{e['seed_claim_direct_interface_only']}"
         ),
         "linear twin, 1 % / 0.5 deg error on every entry, Monte Carlo; inverse coupling's own error "
         "against the tire alone (no noise): "

@@ -14,6 +14,7 @@ the two labels, so nothing is lost to the numbering.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -134,13 +135,25 @@ def export_uff(h5_path: str | Path, uff_path: str | Path) -> int:
     and each stored coherence (58, function type 6). Returns the number of records."""
     groups = read_frfs(h5_path)
     uff_path = Path(uff_path)
-    if uff_path.exists():
-        uff_path.unlink()
-    out = pyuff.UFF(str(uff_path))
     nodes: dict[int, str] = {}
     for item in groups.values():  # every label's node first: a collision is refused before writing
         for label in (*item.frf.outputs, *item.frf.inputs):
             _node_dir(label, nodes)
+    # written beside, then moved in place: an existing file is replaced only by a complete one
+    partial = uff_path.with_name(f".{uff_path.name}.partial")
+    if partial.exists():
+        partial.unlink()
+    try:
+        count = _write_uff(pyuff.UFF(str(partial)), groups, nodes)
+        os.replace(partial, uff_path)
+    finally:
+        if partial.exists():
+            partial.unlink()
+    return count
+
+
+def _write_uff(out, groups: dict, nodes: dict[int, str]) -> int:
+    """The records of `export_uff`, into the pyuff file ``out``; returns their number."""
     out.write_sets(
         pyuff.prepare_164(
             units_code=1,

@@ -100,6 +100,7 @@ class Measurement:
     noise: bool = True
     seed: int = 0
     measure_cycles: int = DEFAULT_MEASURE_CYCLES
+    control: str = "force"  # the stepped sines' (`rig.measure.excitation.SteppedSine.control`)
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -108,6 +109,8 @@ class Measurement:
             )
         if not self.level_n > 0:
             raise ConfigError(f"the test level must be positive; got {self.level_n} N")
+        if self.control not in ("force", "open_loop"):
+            raise ConfigError(f"control must be force or open_loop; got {self.control!r}")
         if not isinstance(self.measure_cycles, int) or self.measure_cycles < 1:
             raise ConfigError(
                 f"measure_cycles must be a positive integer; got {self.measure_cycles!r}"
@@ -157,8 +160,12 @@ class Measurement:
             "method": "shaker",
             "friction": True,
             "level_n": self.level_n,
-            "control": "force: the load-cell force amplitude held at level_n on every line, or at "
-            "90 % of the drive the shaker and the stinger or wire carry where that is less",
+            "control": (
+                "force: the load-cell force amplitude held at level_n on every line, or at 90 % of "
+                "the drive the shaker and the stinger or wire carry where that is less"
+                if self.control == "force"
+                else "open loop: the shaker coil driven at level_n on every line"
+            ),
             "df_hz": self.df_hz,
             "measure_cycles": self.measure_cycles if self.noise else 1,
             "full_interface_df_hz": self.full_interface_df_hz,
@@ -214,6 +221,7 @@ class Bench:
             df,
             self.measurement.level_n,
             measure_cycles=cycles,
+            control=self.measurement.control,
             at_limit="hold",  # a soft fixture's lowest lines at what the shaker carries
         )
         if exc.frequency_hz.size != f.size or not np.allclose(
@@ -610,6 +618,12 @@ def add_measure_arguments(parser: argparse.ArgumentParser, *, full_interface: bo
             "with --measure linear, --df)",
         )
     parser.add_argument("--no-noise", action="store_true", help="measure without sensor noise")
+    parser.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="drive the shaker coil at --level on every line instead of holding the load-cell "
+        "force at it",
+    )
 
 
 def run_methods(
@@ -661,4 +675,5 @@ def measurement_of(args: argparse.Namespace, method: str | None = None) -> Measu
         df_hz=df,
         full_interface_df_hz=full,
         noise=not args.no_noise,
+        control="open_loop" if getattr(args, "open_loop", False) else "force",
     )
