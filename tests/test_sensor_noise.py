@@ -72,3 +72,26 @@ def test_a_lines_first_order_variance_is_what_noise_seeds_give():
     empirical = np.mean(np.abs(estimates - H) ** 2, axis=0)
     predicted = frf_noise_variance(base, H, 0.05, f, t.size)
     np.testing.assert_allclose(empirical, predicted, rtol=0.12)
+
+
+def test_a_measured_frfs_noise_draws_spread_as_its_first_order_variance_says(built):
+    """Monte Carlo over noise seeds on a measured FRF: the car's stepped sine with the datasheet
+    noise, each line estimated again under 200 other seeds from its simulated window; their
+    spread is each line's stored first-order variance (median over the lines within 10 %)."""
+    from rig.measure.excitation import SteppedSine
+    from rig.measure.stepped_sine import stepped_sine
+
+    m = built("assembled", stinger="short", friction=False)
+    r = stepped_sine(
+        m,
+        SteppedSine(20.0, 60.0, 2.0, 1.0, measure_cycles=4),
+        input="shaker",
+        outputs=["hub:z"],
+        noise=SensorNoise.datasheet(m.opt.timestep, 3),
+        noise_draws=200,
+    )
+    d = r.noise_draws[:, :, 0]
+    spread = np.mean(np.abs(d - d.mean(axis=1, keepdims=True)) ** 2, axis=1)
+    ratio = spread / r.frf_variance[:, 0]
+    assert abs(np.median(ratio) - 1.0) < 0.1 and ratio.min() > 0.6 and ratio.max() < 1.5
+    assert len(r.noise_draw_frfs()) == 200 and r.noise_draw_frfs()[0].quantity == r.frf.quantity

@@ -96,13 +96,18 @@ def decoupled_cases(bench: Bench, frequency_hz, full_frequency_hz) -> dict:
     out = {}
     out["tire_alone"] = bench.hub_z("tire_alone", build("tire_only", tire="stock"), f)
     for label, rate in (("stock", STOCK_SPRING_N_PER_M), ("stiff", STIFF_SPRING_N_PER_M)):
+        draws = NOISE_DRAWS if label == "stock" else 0
         A = bench.hub_z(
-            f"assembled_{label}", build("assembled", stinger="short", spring_rate_n_per_m=rate), f
+            f"assembled_{label}",
+            build("assembled", stinger="short", spring_rate_n_per_m=rate),
+            f,
+            noise_draws=draws,
         )
         S = bench.hub_z(
             f"suspension_stinger_{label}",
             build("suspension_only", support="stinger", stinger="short", spring_rate_n_per_m=rate),
             f,
+            noise_draws=draws,
         )
         out[f"assembled_{label}"], out[f"suspension_stinger_{label}"] = A, S
         out[f"decoupled_stinger_{label}"] = fbs.decouple(A, S, interface=["hub:z"])
@@ -148,6 +153,9 @@ def decoupled_cases(bench: Bench, frequency_hz, full_frequency_hz) -> dict:
 
 #: What the linear column says of the noise's error: the linear twin has no sensor noise.
 NOT_RUN_NOISE = "no noise (linear twin)"
+#: The noise seeds each line of the stinger case's two measurements is estimated again under,
+#: for the Monte Carlo over the sensors' noise of the decoupled tire.
+NOISE_DRAWS = 60
 #: Monte Carlo draws of the error-amplification comparison (seed §2.1.3.8.7).
 AMPLIFICATION_SAMPLES = 400
 #: The band (Hz) the decoupled tire's relative error and the amplification are summarised over.
@@ -184,6 +192,21 @@ def decoupled_uncertainty(bench: Bench, c: dict, f, *, samples: int = 0) -> dict
         "input_relative_std_median": float(np.median(inputs[band])),
         "amplification_first_order_dual": float(np.median((relative / inputs)[band])),
     }
+    draws_A = bench.noise_draws.get("assembled_stock") if hasattr(bench, "noise_draws") else None
+    draws_S = (
+        bench.noise_draws.get("suspension_stinger_stock") if hasattr(bench, "noise_draws") else None
+    )
+    if draws_A and draws_S:  # the measurement itself under other noise seeds, decoupled
+        seeds = np.stack(
+            [
+                fbs.decouple(a, b, interface=["hub:z"]).H[:, 0, 0]
+                for a, b in zip(draws_A, draws_S, strict=True)
+            ]
+        )
+        seeds_std = np.sqrt(np.mean(np.abs(seeds - seeds.mean(axis=0)) ** 2, axis=0))
+        out["noise_seeds"] = len(draws_A)
+        out["relative_std_median_noise_seeds"] = float(np.median((seeds_std / h)[band]))
+        out["noise_seeds_over_first_order"] = float(np.median((seeds_std / u.std[:, 0, 0])[band]))
     if samples:
         for method in ("dual", "inverse"):
             try:
@@ -537,7 +560,14 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
             f"{u['top_peak_hz']:.2f} Hz top",
             NOT_RUN_NOISE,
             f"first order (fbs.uncertainty); the inputs' combined median "
-            f"{100 * u['input_relative_std_median']:.3f} %",
+            f"{100 * u['input_relative_std_median']:.3f} %"
+            + (
+                f"; Monte Carlo over {u['noise_seeds']} noise seeds of the measurements: median "
+                f"{100 * u['relative_std_median_noise_seeds']:.3f} %, "
+                f"{u['noise_seeds_over_first_order']:.2f} x first order"
+                if "noise_seeds" in u
+                else ""
+            ),
         )
         inverse = u["amplification_monte_carlo_inverse"]
         t.row(

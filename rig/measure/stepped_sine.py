@@ -30,7 +30,7 @@ import time
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import mujoco.rollout
@@ -111,6 +111,7 @@ class LineResult:
     drive_history_n: np.ndarray  # (max_corrections + 1,) each drive tried, NaN after the last
     drive_limited: bool  # measured at the drive the hardware carries, below the level's
     frf_variance: np.ndarray  # (n_out,) first-order E|dH|^2 of H from the sensor noise (receptance)
+    noise_draws: np.ndarray  # (n_draws, n_out) H again under other noise seeds (receptance)
 
 
 def with_line_noise(
@@ -240,6 +241,7 @@ class _Plan:
             else np.array([list(outputs).index(o) for o in settle_on])
         )
         self.background = _Background(model, self.state0, self.readout.rows)
+        self.noise_draws = 0  # set by `stepped_sine`
 
     def _modes(self, ss) -> tuple[np.ndarray, np.ndarray]:
         """The stuck linearisation's continuous-time poles (1/s) and whether the input excites
@@ -467,7 +469,21 @@ class _Plan:
             chunk = max(1, (halves - since) // 2)  # grow the line by half its length at this drive
         end = halves / 2
         y_m, force_m = window(end - exc.measure_cycles, end)
+        draws = np.zeros((0, len(readout.maps)), complex)
         if noise is not None:
+            if self.noise_draws:
+                draws = np.array(
+                    [
+                        _frf_of(
+                            *with_line_noise(
+                                replace(noise, seed=noise.seed + 1 + j), y_m, force_m, f, k
+                            ),
+                            f,
+                            dt,
+                        )
+                        for j in range(self.noise_draws)
+                    ]
+                )
             y_m, force_m = with_line_noise(noise, y_m, force_m, f, k)
         n_last = window(end - 1, end)[1].size
         fraction = sine_power_fraction(np.column_stack([y_m, force_m]), dt, f)
@@ -489,6 +505,7 @@ class _Plan:
             drives,
             bool(drive >= self.cap[k]),
             frf_noise_variance(noise, H, force_amplitude, f, force_m.size),
+            draws,
         )
 
     def _corrected_drive(self, drive: float, force: np.ndarray, k: int, label: str) -> float | None:
@@ -569,6 +586,27 @@ class SteppedSineResult:
     drive_history_n: np.ndarray
     drive_limited: np.ndarray
     frf_variance: np.ndarray
+    #: (n_lines, n_draws, n_out) each line's receptance estimated again from its simulated window
+    #: under other noise seeds (``noise_draws``; NaN for lines resumed from a checkpoint), or None
+    noise_draws: np.ndarray | None = None
+
+    def noise_draw_frfs(self) -> list[fbs.FRF]:
+        """The FRF of each noise draw (`noise_draws`), in the result's quantity."""
+        if self.noise_draws is None:
+            return []
+        return [
+            self.frf.replace(
+                H=fbs.FRF(
+                    self.frf.frequency_hz,
+                    self.noise_draws[:, j, :, None],
+                    self.frf.outputs,
+                    self.frf.inputs,
+                )
+                .to(self.frf.quantity)
+                .H
+            )
+            for j in range(self.noise_draws.shape[1])
+        ]
 
     def uncertainty(self):
         """The FRF's first-order uncertainty from the sensor noise (`frf_variance`, in the FRF's
@@ -591,6 +629,7 @@ class _Lines:
     """The lines of one test as they finish: FRF entries, last cycles and diagnostics, by index."""
 
     def __init__(self, n: int, n_out: int, corrections: int):
+        self.noise_draws: np.ndarray | None = None  # (n, n_draws, n_out), lines run here only
         self.H = np.zeros((n, n_out, 1), dtype=complex)
         self.done = np.zeros(n, dtype=bool)
         self.last_cycles: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -608,6 +647,10 @@ class _Lines:
         }
 
     def store(self, r: LineResult) -> None:
+        if r.noise_draws.size:
+            if self.noise_draws is None:
+                self.noise_draws = np.full((self.H.shape[0], *r.noise_draws.shape), np.nan + 0j)
+            self.noise_draws[r.index] = r.noise_draws
         self.H[r.index, :, 0] = r.H
         self.last_cycles[r.index] = r.last_cycle
         for key in DIAGNOSTICS:
@@ -783,6 +826,7 @@ def stepped_sine(
     checkpoint_about: dict | None = None,
     resume: bool = True,
     settle_on: Sequence[str] | None = None,
+    noise_draws: int = 0,
 ) -> SteppedSineResult:
     """Stepped-sine FRF of ``outputs`` to ``input`` (labels as `rig.linear_frf`), with what each
     line measured (`SteppedSineResult`).
@@ -811,12 +855,18 @@ def stepped_sine(
     entry the drive hardly excites (1e-4 of the drive point's, ringing in a lightly damped mode
     for longer than any line should wait); the other outputs are measured on the same cycles.
     """
+    # ``noise_draws``: with ``noise``, each line's FRF estimated again this many times from the
+    # same simulated window with other noise seeds (`SteppedSineResult.noise_draws`), for a
+    # Monte Carlo over the sensors' noise without simulating again.
     for name in settle_on or ():
         if name not in outputs:
             raise ConfigError(
                 f"settle_on names {name!r}, which is not one of the outputs {list(outputs)}"
             )
+    if not (isinstance(noise_draws, int) and noise_draws >= 0):
+        raise ConfigError(f"noise_draws must be a non-negative integer; got {noise_draws!r}")
     plan = _Plan(model, excitation, input, outputs, warm_start, label, settle_on)
+    plan.noise_draws = noise_draws if noise is not None else 0
     frequency_hz = excitation.frequency_hz
     lines = _Lines(frequency_hz.size, len(outputs), excitation.max_corrections)
     keeper = None
@@ -849,4 +899,5 @@ def stepped_sine(
         plan.decay_per_s,
         plan.background.steps,
         *(d[key].copy() for key in DIAGNOSTICS),
+        noise_draws=lines.noise_draws,
     )

@@ -198,6 +198,9 @@ class Bench:
     uncertainty: dict = field(
         default_factory=dict
     )  # name -> its FRF's first-order uncertainty from the sensor noise (a noisy shaker test)
+    noise_draws: dict = field(
+        default_factory=dict
+    )  # name -> its FRF under other noise seeds, when asked for (`shaker`'s noise_draws)
     timestep_s: float | None = None
     seconds: float = 0.0
 
@@ -232,13 +235,15 @@ class Bench:
             )
         return exc
 
-    def hub_z(self, name: str, model: mujoco.MjModel, f: np.ndarray) -> fbs.FRF:
+    def hub_z(
+        self, name: str, model: mujoco.MjModel, f: np.ndarray, *, noise_draws: int = 0
+    ) -> fbs.FRF:
         """The 1x1 hub:z / hub:z receptance through the shaker, per load-cell force."""
         if drive_point_label(model) != "hub:z":
             raise ConfigError(
                 f"{name}: hub_z needs the shaker on the hub; this configuration drives {drive_point_label(model)}"
             )
-        return self.shaker(name, model, f, ["hub:z"])
+        return self.shaker(name, model, f, ["hub:z"], noise_draws=noise_draws)
 
     def shaker(
         self,
@@ -247,8 +252,12 @@ class Bench:
         f: np.ndarray,
         outputs: Sequence[str],
         quantity: str = "receptance",
+        *,
+        noise_draws: int = 0,
     ) -> fbs.FRF:
-        """``outputs`` per load-cell force, driving the shaker (input label: the drive point's z)."""
+        """``outputs`` per load-cell force, driving the shaker (input label: the drive point's z);
+        ``noise_draws``: a noisy measurement also keeps that many estimates under other noise
+        seeds (`noise_draws` by name, for a Monte Carlo over the sensors' noise)."""
         t0 = time.perf_counter()
         self.timestep_s = model.opt.timestep
         outputs = list(outputs)
@@ -265,12 +274,15 @@ class Bench:
                         quantity=quantity,
                         noise=self.measurement.noise_of(model, name),
                         label=name,
+                        noise_draws=noise_draws,
                     )
                 )
             frf = results[0].frf
             self.coherence[name] = results[0].coherence[:, :, None]
             if self.measurement.noise:
                 self.uncertainty[name] = results[0].uncertainty()
+                if noise_draws:
+                    self.noise_draws[name] = results[0].noise_draw_frfs()
             self.frequency_hz[name] = np.asarray(f, float)
             self.drive_rows[name] = [i for i, out in enumerate(outputs) if out == frf.inputs[0]]
         self._done(name, t0)
