@@ -26,6 +26,12 @@ cases is identified on the linear twin (a probe on the same wire). The study the
 linear twin and the report shows seed, measured and linear side by side. "Residual peaks" are peaks of the decoupled
 tire in 10-20 Hz that the tire alone does not have (within 3 %).
 
+Uncertainty: the measured stinger case's decoupled tire carries its error from the sensor noise
+(first-order propagation of each line's variance, a Monte Carlo over noise seeds of the two
+measurements, a +/-2 sigma band in its figure), and the seed's cited comparison of direct
+decoupling with inverse coupling is made on the linear twin with the sprung mass as the internal
+DOF inverse coupling needs (`error_amplification_with_an_internal_dof`).
+
     python experiments/seed/suspension_known.py [--out DIR] [--rerun FILE.rrd] [--df HZ] [--measure shaker|linear]
         [--level N] [--full-df HZ] [--no-noise]
 """
