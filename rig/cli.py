@@ -150,7 +150,7 @@ def _outputs(model, responses: str = "vertical") -> list[str]:
         )
     if responses == "arms":
         outputs += [
-            f"{p}:{a}" for p in present if p.startswith(("lca_", "uca_")) for a in ARM_RESPONSE_AXES
+            f"{p}:{a}" for p in present if p in labels.ARM_POINTS for a in ARM_RESPONSE_AXES
         ]
     return outputs
 

@@ -103,64 +103,28 @@ def test_read_uff_labels_another_tools_records_by_node_and_turns_negative_direct
     data = np.arange(5.0) + 2j
     path = tmp_path / "other.uff"
     uff = pyuff.UFF(str(path))
-    for rsp_node, rsp_dir, ref_node in ((7, -3, 1), (1, 3, 1)):
+
+    def record(rsp_node, rsp_dir, ref_node):
+        """A mobility record of the 5 lines, per force at ``ref_node`` along +z."""
         uff.write_sets(
             pyuff.prepare_58(
-                binary=0,
-                id1="a",
-                id2="",
-                id3="bench",
-                id4="",
-                id5="",
-                func_type=4,
-                rsp_node=rsp_node,
-                rsp_dir=rsp_dir,
-                ref_node=ref_node,
-                ref_dir=3,
-                ord_data_type=6,
-                num_pts=5,
-                abscissa_spacing=1,
-                abscissa_min=10.0,
-                abscissa_inc=10.0,
-                abscissa_spec_data_type=18,
-                ordinate_spec_data_type=11,
-                orddenom_spec_data_type=13,
-                data=data,
-                x=f,
+                binary=0, id1="r", id2="", id3="bench", id4="", id5="", func_type=4,
+                rsp_node=rsp_node, rsp_dir=rsp_dir, ref_node=ref_node, ref_dir=3,
+                ord_data_type=6, num_pts=5, abscissa_spacing=1, abscissa_min=10.0,
+                abscissa_inc=10.0, abscissa_spec_data_type=18, ordinate_spec_data_type=11,
+                orddenom_spec_data_type=13, data=data, x=f,
             ),
             mode="add",
-        )
+        )  # fmt: skip
+
+    record(7, -3, 1)
+    record(1, 3, 1)
     frf = fbs.read_uff(path)["bench"]
     assert frf.outputs == ("7:z", "1:z") and frf.inputs == ("1:z",) and frf.quantity == "mobility"
     np.testing.assert_allclose(frf.response("7:z", "1:z"), -data)
     named = fbs.read_uff(path, nodes={7: "knuckle", 1: "hub"})["bench"]
     assert named.outputs == ("knuckle:z", "hub:z")
-    uff.write_sets(
-        pyuff.prepare_58(
-            binary=0,
-            id1="b",
-            id2="",
-            id3="bench",
-            id4="",
-            id5="",
-            func_type=4,
-            rsp_node=7,
-            rsp_dir=3,
-            ref_node=7,
-            ref_dir=3,
-            ord_data_type=6,
-            num_pts=5,
-            abscissa_spacing=1,
-            abscissa_min=10.0,
-            abscissa_inc=10.0,
-            abscissa_spec_data_type=18,
-            ordinate_spec_data_type=11,
-            orddenom_spec_data_type=13,
-            data=data,
-            x=f,
-        ),
-        mode="add",
-    )
+    record(7, 3, 7)  # a column of its own: 1:z / 7:z now missing
     with pytest.raises(fbs.ShapeError, match="no record of 1:z / 7:z"):
         fbs.read_uff(path)
     (tmp_path / "junk.uff").write_text("not a universal file\n")

@@ -21,6 +21,7 @@ import numpy as np
 import pyuff
 
 from ..errors import StoreError
+from ..measure.labels import ARM_POINTS
 from .store import read_frfs
 
 __all__ = ["export_uff", "point_positions_m", "uff_node", "UFF_NODES"]
@@ -72,17 +73,7 @@ _POINT_SITES = {
     "unsprung": ("corner.xml", "acc_unsprung"),
     "sprung": ("corner.xml", "acc_sprung"),
     "plate": ("rig.xml", "acc_plate"),
-    **{
-        p: ("corner.xml", f"acc_{p}")
-        for p in (
-            "lca_chassis_front",
-            "lca_chassis_back",
-            "lca_hub_front",
-            "lca_hub_back",
-            "uca_chassis",
-            "uca_hub",
-        )
-    },
+    **{p: ("corner.xml", f"acc_{p}") for p in ARM_POINTS},
 }
 #: The wireframe between the points (UFF82 trace lines), drawn where both ends are in a file.
 _LINES = (

@@ -44,6 +44,17 @@ def find(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     return -1
 
 
+#: The arm accelerometer points (seed Figs 87-92), each a site ``acc_<point>`` of corner.xml.
+ARM_POINTS = (
+    "lca_chassis_front",
+    "lca_chassis_back",
+    "lca_hub_front",
+    "lca_hub_back",
+    "uca_chassis",
+    "uca_hub",
+)
+
+
 def points(model: mujoco.MjModel) -> list[str]:
     """The points the model has sensors for, sorted."""
     names = [model.sensor(i).name.split("/")[-1] for i in range(model.nsensor)]

@@ -11,6 +11,8 @@ import numpy as np
 import fbs
 from fbs.peaks import Peak, find_peaks, highest_peak, peak_frequencies
 
+from ..measure.labels import ARM_POINTS
+
 __all__ = [
     "MATCH_TOLERANCE",
     "ARM_POINTS",
@@ -28,15 +30,6 @@ __all__ = [
 
 #: A predicted peak is matched to the nearest simulated one within this relative distance.
 MATCH_TOLERANCE = 0.15
-#: The arm accelerometer points of the seed's phase tests.
-ARM_POINTS = (
-    "lca_chassis_front",
-    "lca_chassis_back",
-    "lca_hub_front",
-    "lca_hub_back",
-    "uca_chassis",
-    "uca_hub",
-)
 #: The seed's phase observations (Figs 88-92): key -> (point a, point b, axis, band Hz, what the seed saw).
 PHASE_PAIRS = {
     "lca_front_back_near_chassis_z": (
