@@ -11,7 +11,13 @@ import pytest
 
 from rig.errors import ConfigError
 from rig.measure.linear import STUCK_EPS, linearize, linearize_at_rest
-from rig.model.bearing import BEARING_IWAN, BEARING_MU, breakaway_force_n, normal_load
+from rig.model.bearing import (
+    BEARING_IWAN,
+    BEARING_MU,
+    breakaway_force_n,
+    normal_load,
+    tilt_test_load_n,
+)
 from rig.model.build import settled_data
 from rig.model.corner import SEAL_IWAN
 from rig.model.equilibrium import _stepped_transition_fd
@@ -96,20 +102,23 @@ def test_a_bad_iwan_element_is_refused(kwargs):
 
 
 @pytest.mark.parametrize("bearings", [1, 2])
-def test_the_physical_bearing_breaks_away_at_mu_times_its_normal_load(built, bearings):
+def test_the_physical_bearing_breaks_away_at_the_friction_tests_force(built, bearings):
+    """mu times the bare plate's weight: the force the seed's tilt test measured
+    (`tilt_test_load_n`), not mu times the overhung corner's moment load, which the stand-in
+    was calibrated with."""
     opts = dict(stinger="short", dissipation="physical", bearings=bearings)
     m = built("assembled", **opts)
     twin = built("assembled", friction=False, **opts)
-    d = settled_data(twin)
+    plate = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "bearing_plate")
+    weight = m.body_mass[plate] * 9.81
+    assert tilt_test_load_n(m) == pytest.approx(weight)
+    assert breakaway_force_n(m) == pytest.approx(BEARING_MU[bearings] * weight)
+    assert breakaway_force_n(twin) == pytest.approx(breakaway_force_n(m))
+    stand_in = built("assembled", stinger="short", bearings=bearings)
     length = 0.038  # the TWN8's (models/calibration.json bearing.length_m)
-    assert breakaway_force_n(m) == pytest.approx(
-        BEARING_MU[bearings] * normal_load(twin, d, length)
-    )
-    # the stand-in's bearing sees the same load (its car settles within a micrometre of this
-    # one: the stand-in seal's node is held while it settles) and so breaks away alike
-    assert breakaway_force_n(m) == pytest.approx(
-        breakaway_force_n(built("assembled", stinger="short", bearings=bearings)), rel=1e-3
-    )
+    moment_load = normal_load(stand_in, settled_data(stand_in), length)
+    assert breakaway_force_n(stand_in) == pytest.approx(BEARING_MU[bearings] * moment_load)
+    assert moment_load > 5 * weight  # the two bases differ: the choice is a real one
     # nothing viscous stands in for the friction: the slide has no spring and no dashpot
     j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")
     assert m.jnt_stiffness[j] == 0 and m.dof_damping[m.jnt_dofadr[j]] == 0

@@ -90,6 +90,7 @@ def test_measurement_refuses_what_it_cannot_run():
     assert Measurement("linear").block() == {
         "method": "linear",
         "friction": False,
+        "dissipation": "stand_in",
         "level_n": None,
         "control": None,
         "df_hz": None,
@@ -97,6 +98,9 @@ def test_measurement_refuses_what_it_cannot_run():
     }
     block = Measurement().block(2.5e-4)
     assert block["friction"] and block["noise"]["force_rms_n"] > 0
+    assert Measurement(dissipation="physical").block()["dissipation"] == "physical"
+    with pytest.raises(ConfigError, match="dissipation"):
+        Measurement(dissipation="viscous")
 
 
 def test_a_stepped_sine_reports_its_coherence(built):

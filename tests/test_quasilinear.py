@@ -46,7 +46,8 @@ def test_friction_changes_the_quasilinear_twin_with_level(built):
     assert low.converged.all() and high.converged.all()
     for name in ("bearing/iwan", "corner/seal_iwan"):
         assert np.all(high.amplitude_m[name] > 2 * low.amplitude_m[name])
-    db = 20 * np.log10(np.abs(high.frf.H[:, 0, 0] / low.frf.H[:, 0, 0]))
+    # the sprung mass rides on the sliding bearing and seal: its response moves most
+    db = 20 * np.log10(np.abs(high.frf.H[:, 1, 0] / low.frf.H[:, 1, 0]))
     assert np.abs(db).max() > 3.0
 
 
@@ -76,7 +77,7 @@ def test_the_quasilinear_twin_is_what_the_frictional_stepped_sine_measures(built
         warnings.simplefilter("ignore")  # lines that reach their cap are fine for this check
         measured = stepped_sine(
             m,
-            SteppedSine(8.0, 32.0, 8.0, level),
+            SteppedSine(8.0, 32.0, 8.0, level, control="open_loop"),  # coil drive, as modelled
             input="shaker",
             outputs=OUTPUTS,
             quantity="accelerance",
@@ -86,8 +87,9 @@ def test_the_quasilinear_twin_is_what_the_frictional_stepped_sine_measures(built
     stuck = measured_frf(
         built("assembled", friction=False, **PHYSICAL), outputs=OUTPUTS, frequency_hz=f
     )
-    ratio = q.frf.H[:, 0, 0] / measured.H[:, 0, 0]
+    ratio = q.frf.H[:, :, 0] / measured.H[:, :, 0]  # hub and sprung
     assert np.abs(20 * np.log10(np.abs(ratio))).max() < 1.0
     assert np.abs(np.degrees(np.angle(ratio))).max() < 5.0
-    off = np.abs(20 * np.log10(np.abs(stuck.H[:, 0, 0] / measured.H[:, 0, 0])))
+    # the sprung mass rides on the sliding bearing and seal: stuck, the twin misses it by far
+    off = np.abs(20 * np.log10(np.abs(stuck.H[:, 1, 0] / measured.H[:, 1, 0])))
     assert off.max() > 5.0

@@ -25,20 +25,23 @@ from __future__ import annotations
 import sys
 import time
 
+import mujoco
 import numpy as np
 
 import rig
 from rig.energy import line_budgets, mode_energies
 from rig.measure.linear import measured_frf
-from rig.measure.quasilinear import quasilinear_frf
+from rig.measure.quasilinear import quasilinear_frf, quasilinear_modes
 from rig.model.build import settled_data
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.measure import STATED_LEVEL_N
 from rig.study.report import Curve, bode_figure, write_summary
 
 MODELS = ("stand_in", "physical")
 BEARINGS = (1, 2)
-#: Shaker coil drive levels (N): a tenfold span and more, from a gentle test up.
-LEVELS_N = (0.2, 2.0, 10.0)
+#: Shaker coil drive levels (N): a gentle test, the tenfold one, and the level the physical
+#: dissipation is fitted at (`rig.study.measure.STATED_LEVEL_N`).
+LEVELS_N = (0.2, 2.0, STATED_LEVEL_N)
 AXIS_HZ = np.arange(3.0, 65.0, 0.05)
 FIRST_BAND_HZ = (5.0, 13.0)
 LEVEL_BAND_HZ = (6.0, 12.0)
@@ -61,6 +64,23 @@ def mode_rows(m) -> list[dict]:
         }
         for q in mode_energies(m, settled_data(m), f_min_hz=3.0, f_max_hz=65.0, driven=True)
     ]
+
+
+def sliding_mode(m, level: float, line_hz: float) -> dict:
+    """The quasi-linear twin's mode (`rig.measure.quasilinear.quasilinear_modes`) on the first
+    hump's line that moves the plate's slide most in `FIRST_BAND_HZ`: the friction-damped first
+    vertical mode's frequency and damping at this level."""
+    modes = quasilinear_modes(m, level_n=level, frequency_hz=line_hz)
+    slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    band = (modes.frequency_hz >= FIRST_BAND_HZ[0]) & (modes.frequency_hz <= FIRST_BAND_HZ[1])
+    if not band.any():
+        return {}
+    share = np.abs(modes.shapes[slide]) / np.linalg.norm(modes.shapes, axis=0)
+    k = np.flatnonzero(band)[np.argmax(share[band])]
+    return {
+        "frequency_hz": round(float(modes.frequency_hz[k]), 2),
+        "damping_ratio": round(float(modes.damping_ratio[k]), 3),
+    }
 
 
 def evaluate_model(dissipation: str, bearings: int) -> tuple[dict, list]:
@@ -93,6 +113,8 @@ def evaluate_model(dissipation: str, bearings: int) -> tuple[dict, list]:
             "top_peak_db": round(float(20 * np.log10(np.abs(hub).max())), 2),
             "top_peak_loss": top(b_top.loss_by_part),
         }
+        if dissipation == "physical":
+            entry["levels"][f"{level:g}"]["first_mode"] = sliding_mode(m, level, f1)
         curves.append(Curve(f, sprung, f"sprung z, {level:g} N"))
         curves.append(Curve(f, hub, f"hub z, {level:g} N", "--"))
     band = (f >= LEVEL_BAND_HZ[0]) & (f <= LEVEL_BAND_HZ[1])
@@ -133,7 +155,12 @@ def report_rows(summary: dict) -> list[tuple]:
                 (
                     f"{key}: {level} N, first hump",
                     "~9 Hz, heavily damped (one bearing); gone with two",
-                    f"{e['first_hump_hz']} Hz",
+                    f"{e['first_hump_hz']} Hz"
+                    + (
+                        f"; quasi-linear mode {e['first_mode']['frequency_hz']} Hz, zeta {e['first_mode']['damping_ratio']}"
+                        if e.get("first_mode")
+                        else ""
+                    ),
                     f"loss {e['first_hump_loss']}; friction amplitude um {e['first_hump_friction_amplitude_um']}",
                 )
             )

@@ -9,12 +9,12 @@ linearised about the settled state (`rig.measure.linear.measured_frf`; the stuck
 shock seal are their presliding elements there, models/README.md), and the report shows seed,
 measured and linear side by side. Modal quantities (the first vertical mode and its damping)
 are the twin's in both columns. Peaks come from `fbs.peaks.find_peaks` (>= 1 dB prominence),
-everywhere. The first vertical mode is also measured at three levels (the study's level x 0.2,
-1 and 5) with one and two bearings, 3-25 Hz: the sprung mass's hump and the damping of its
+everywhere. The first vertical mode is also measured at three levels (0.2, 2 and 5 N, `LEVELS_N`)
+with one and two bearings, 3-25 Hz: the sprung mass's hump and the damping of its
 mode by a modal fit (`rig.identification`), and the dominant peak's damping the same way.
 
     python experiments/seed/rig_validation.py [--out DIR] [--rerun FILE.rrd] [--df HZ] [--measure shaker|linear]
-        [--level N] [--no-noise]
+        [--level N] [--no-noise] [--dissipation stand_in|physical]
 
 Writes DIR/frfs.h5, DIR/summary.json, DIR/report.md and seed-style figures (default DIR:
 results/rig_validation/).
@@ -28,7 +28,6 @@ import time
 
 import numpy as np
 
-import rig
 from fbs.peaks import peak_frequencies
 from rig.checks import first_vertical_mode, linear_modes
 from rig.energy import mode_energies
@@ -46,6 +45,7 @@ from rig.seed import (
 from rig.study.analysis import ARM_POINTS, PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.measure import (
+    STATED_LEVEL_N,
     Bench,
     add_measure_arguments,
     coherence_row,
@@ -113,7 +113,11 @@ def run_all(bench: Bench, frequency_hz: np.ndarray) -> dict:
         frf = bench.shaker(name, m, frequency_hz, outputs, quantity="accelerance")
         twin_options = dict(options) if config == "tire_only" else dict(options, friction=False)
         # Measured linearly, the tested model is the twin already.
-        twin = m if bench.measurement.method == "linear" else rig.build(config, **twin_options)
+        twin = (
+            m
+            if bench.measurement.method == "linear"
+            else bench.measurement.build(config, **twin_options)
+        )
         frfs[name] = (frf, twin, twin_options)
     return frfs
 
@@ -146,9 +150,12 @@ def arm_modes(m) -> list[dict]:
     return out
 
 
-#: The test levels of the first vertical mode by level, as multiples of the study's level: a
-#: span of 25, below and above it.
-LEVEL_FACTORS = (0.2, 1.0, 5.0)
+#: The load-cell force levels (N) of the first vertical mode by level: a gentle test, the
+#: tenfold one the level change compares it with (`LEVEL_CHANGE_N`), and the level the physical
+#: dissipation is fitted at (`rig.study.measure.STATED_LEVEL_N`).
+LEVELS_N = (0.2, 2.0, STATED_LEVEL_N)
+#: The two levels (N) whose FRFs the level change compares in 6-12 Hz.
+LEVEL_CHANGE_N = (0.2, 2.0)
 #: Where the first vertical mode is sought (Hz), and the dominant peak.
 FIRST_MODE_BAND_HZ = (5.0, 13.0)
 DOMINANT_BAND_HZ = (35.0, 60.0)
@@ -174,15 +181,14 @@ def _first_vertical_of(frf, f) -> dict:
 
 
 def by_level(bench: Bench, **options) -> dict:
-    """The first vertical mode at each level (`LEVEL_FACTORS` of the study's), with one and
-    with two bearings: ``{bearings: {level_n: {"peak_hz", "mode_hz", "damping_ratio"}}}``, and
-    the largest hub and sprung dB difference in 6-12 Hz between the lowest and highest level.
+    """The first vertical mode at each of `LEVELS_N`, with one and with two bearings:
+    ``{bearings: {level_n: {"peak_hz", "mode_hz", "damping_ratio"}}}``, and the largest hub and
+    sprung dB difference in 6-12 Hz between the `LEVEL_CHANGE_N` levels.
     ``options`` go to the car's build (say ``dissipation="physical"``)."""
     out = {}
     for bearings in (1, 2):
         entries, responses = {}, {}
-        for factor in LEVEL_FACTORS:
-            level = bench.measurement.level_n * factor
+        for level in LEVELS_N:
             b = Bench(dataclasses.replace(bench.measurement, level_n=level))
             f = b.lines(*BY_LEVEL_LINES_HZ)
             m = b.measurement.build("assembled", stinger="short", bearings=bearings, **options)
@@ -194,8 +200,8 @@ def by_level(bench: Bench, **options) -> dict:
                 quantity="accelerance",
             )
             entries[f"{level:g}"] = _first_vertical_of(frf, f)
-            responses[factor] = frf
-        lo, hi = responses[LEVEL_FACTORS[0]], responses[LEVEL_FACTORS[-1]]
+            responses[level] = frf
+        lo, hi = (responses[level] for level in LEVEL_CHANGE_N)
         f = lo.frequency_hz
         sel = (f >= 6.0) & (f <= 12.0)
         change = {
@@ -427,7 +433,7 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     ):
         t.add(label, seed, *by_level_cell(key))
     t.add(
-        "level change 6-12 Hz, lowest vs highest level, 1 / 2 bearings (dB)",
+        "level change 6-12 Hz, 0.2 vs 2 N, 1 / 2 bearings (dB)",
         "friction: the level matters",
         "level_change_6_12_hz_db",
         lambda d: " / ".join(

@@ -43,6 +43,8 @@ __all__ = [
     "friction_loops",
     "harmonic_balance",
     "quasilinear_frf",
+    "QuasiLinearModes",
+    "quasilinear_modes",
 ]
 
 #: The force (N) the loops' input columns are differenced with: far inside any breakaway force
@@ -98,7 +100,7 @@ def harmonic_balance(
     elements: Sequence[Iwan],
     drive: complex,
     *,
-    max_iterations: int = 400,
+    max_iterations: int = 2000,
     tolerance: float = 1e-6,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The elements' amplitudes on each line at the drive's complex amplitude ``drive``.
@@ -198,4 +200,56 @@ def quasilinear_frf(
         load_cell_n=np.abs(load),
         amplitude_m={name: X[:, g] for g, name in enumerate(loops.names)},
         converged=converged,
+    )
+
+
+@dataclass(frozen=True)
+class QuasiLinearModes:
+    """The modes of the quasi-linear twin on one line (`quasilinear_modes`): natural frequencies
+    (Hz) and damping ratios, ascending in frequency, with their mode shapes (tangent-space
+    positions, ``nv`` rows, one column a mode), and each friction element's amplitude (m)."""
+
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    shapes: np.ndarray
+    amplitude_m: dict[str, float]
+
+
+def quasilinear_modes(
+    model: mujoco.MjModel,
+    *,
+    level_n: float,
+    frequency_hz: float,
+    data: mujoco.MjData | None = None,
+) -> QuasiLinearModes:
+    """The equivalent linearisation's modes on the line ``frequency_hz`` at coil drive
+    ``level_n``: every friction element at the describing function of the amplitude it moves
+    with there (`quasilinear_frf`), its in-phase part a spring and its loss a dashpot of that
+    line's frequency. A friction-damped mode's frequency and damping at a level, which a modal
+    fit of an amplitude-dependent FRF estimates only roughly."""
+    d = settled_data(model) if data is None else data
+    line = quasilinear_frf(
+        model, level_n=level_n, frequency_hz=[frequency_hz], outputs=["hub:z"], data=d
+    )
+    amplitudes = {name: float(a[0]) for name, a in line.amplitude_m.items()}
+    loops = friction_loops(model, d)
+    ss = linearize_at_rest(model, d)
+    nv, omega = model.nv, 2 * np.pi * float(frequency_hz)
+    gains = np.zeros((len(loops.names), ss.A.shape[0]))
+    for g, (name, element) in enumerate(zip(loops.names, loops.elements)):
+        k_eq, k_loss = element.describing_function(np.array([amplitudes[name]]))
+        direction = loops.rows[g, :nv]
+        gains[g, :nv] = (k_eq[0] - element.stuck_stiffness_n_per_m) * direction
+        gains[g, nv : 2 * nv] = k_loss[0] / omega * direction
+    eigenvalues, vectors = np.linalg.eig(ss.A - loops.columns @ gains)
+    s = np.log(eigenvalues.astype(complex)) / ss.timestep
+    keep = s.imag > 0
+    s, vectors = s[keep], vectors[:, keep]
+    order = np.argsort(np.abs(s))
+    s, vectors = s[order], vectors[:, order]
+    return QuasiLinearModes(
+        frequency_hz=np.abs(s) / (2 * np.pi),
+        damping_ratio=-s.real / np.abs(s),
+        shapes=vectors[:nv],
+        amplitude_m=amplitudes,
     )

@@ -41,6 +41,8 @@ import fbs
 from ..errors import ConfigError, DivergenceError, InvalidTestError
 from ..io.store import read_checkpoint, write_checkpoint
 from ..model.build import settled_data
+from ..model.fixtures import SHAKER_FORCE_RATING_N, SHAKER_STROKE_PEAK_M
+from ..model.friction import tendon_jacobian
 from ..progress import Progress
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
@@ -75,6 +77,8 @@ DIAGNOSTICS = (
 #: Fixed-point iterations of the predicted coil drive of a force-controlled line of a model with
 #: friction elements (its quasi-linear load-cell force depends on the drive).
 DRIVE_PREDICTION_ITERATIONS = 8
+#: Iterations of a held line's capacity on its quasi-linear response (`_Plan._held_capacity`).
+HOLD_ITERATIONS = 8
 #: A mode counts for the settling decay if it is at least this coupled to the test's input and
 #: outputs (relative to the most coupled mode); modes the drive cannot excite (a free wheel's
 #: neutral roll, by symmetry) do not hold a line back.
@@ -229,7 +233,7 @@ class _Plan:
             if excitation.at_limit == "refuse":
                 check_predicted_limits(model, excitation, label)
             else:
-                self.cap = HOLD_MARGIN * drive_capacity_n(model, excitation)
+                self.cap = self._held_capacity(ss, loops, d0)
                 self.drive = np.minimum(self.drive, self.cap)
         self.starts = self._steady_states(d0, ss, loops) if warm_start else None
         #: per output: the peak of the stuck linearisation's FRF, the scale of a line's cycle-to-cycle change
@@ -312,6 +316,40 @@ class _Plan:
         """The load-cell force amplitude of a steady state's complex amplitude ``x``."""
         rows = self.readout.rows[self.readout.n_response_rows :]
         return float(abs(self.readout.load_cell_weights @ (ss.C[rows] @ x)))
+
+    def _held_capacity(self, ss, loops, d0) -> np.ndarray:
+        """Each line's largest held drive (N): `HOLD_MARGIN` of what the hardware carries
+        (`drive_capacity_n`, by the stuck linearisation). With friction elements a sliding
+        element lets the armature and the wire swing further than stuck (the bare plate slides
+        on its bearing), so each line's capacity is found again on its quasi-linear response at
+        the drive it would be held at, until that drive fits."""
+        m = self.model
+        cap = HOLD_MARGIN * drive_capacity_n(m, self.excitation)
+        if not loops.names:
+            return cap
+        travel = []  # (state row map, room): the armature's stroke left, the wire's stretch
+        arm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+        if arm >= 0:
+            row = np.zeros(ss.A.shape[0])
+            row[m.jnt_dofadr[arm]] = 1.0
+            travel.append((row, SHAKER_STROKE_PEAK_M - abs(float(d0.qpos[m.jnt_qposadr[arm]]))))
+        wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+        if wire >= 0:
+            row = np.zeros(ss.A.shape[0])
+            row[: m.nv] = tendon_jacobian(m, d0, wire)
+            travel.append((row, float(d0.ten_length[wire] - m.tendon_lengthspring[wire, 1])))
+        for k, f in enumerate(self.excitation.frequency_hz):
+            for _ in range(HOLD_ITERATIONS):
+                drive = min(self.drive[k], cap[k])
+                x = self._line_response(ss, loops, f, drive)
+                room = min(
+                    [SHAKER_FORCE_RATING_N]
+                    + [r * drive / max(abs(row @ x), 1e-300) for row, r in travel]
+                )
+                if drive <= HOLD_MARGIN * room * (1 + 1e-9):
+                    break
+                cap[k] = HOLD_MARGIN * room
+        return cap
 
     def _predicted_drive(self, ss, loops) -> np.ndarray:
         """Each line's coil drive that puts the level through the load cell, as the model

@@ -1,6 +1,7 @@
 """The bearing plate on its guide rail (models/mjcf/rig.xml): its tilt, and its bearing, a Jenkins
 element: the presliding spring (with its viscous term) in series with Coulomb friction, whose
-breakaway force is mu times the settled normal load.
+breakaway force is mu times the settled normal load (the stand-in), or an Iwan element of dry
+friction that breaks away at the force the seed's friction test measured (``dissipation="physical"``).
 
 The element is MuJoCo's elasto-plastic joint spring (``springyield``): the spring's rest
 position is a state (``mjData.plastic``) that follows the plate once the spring's deflection
@@ -33,6 +34,7 @@ __all__ = [
     "fix_plate",
     "add_presliding_data",
     "normal_load",
+    "tilt_test_load_n",
     "make_yielding",
     "BEARING_IWAN",
     "add_bearing_friction",
@@ -108,6 +110,23 @@ def normal_load(m: mujoco.MjModel, d: mujoco.MjData, length_m: float) -> float:
     return float(abs(fx_top) + abs(fx_bot) + abs(fy_top) + abs(fy_bot))
 
 
+def tilt_test_load_n(m: mujoco.MjModel) -> float:
+    """The normal load (N) of the seed's friction test (§4.3, Fig 31): the bare mounting plate's
+    weight on its rails, tilted until it slid, so mu times it is the friction force the seed
+    measured.
+
+    The physical bearing breaks away at that force. On the vertical rail of the rig the block
+    carries no weight; what presses its balls is the fit (the seed: "some inherent friction in
+    the system due to the fit of the bearings/rails") and the corner's overhung moment
+    (`normal_load`). The fit is what the tilt test measured (its 0.013 is several times the
+    catalogue's 0.001-0.004 rolling coefficient). The moment's share, the rolling coefficient
+    times `normal_load`, is left out: the catalogue gives only its range, and the seed's one
+    measured number is the test's force.
+    """
+    plate = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "bearing_plate")
+    return float(m.body_mass[plate] * np.linalg.norm(m.opt.gravity))
+
+
 def make_yielding(spec: mujoco.MjSpec) -> None:
     """Give the bearing's spring a yield in the spec, so that the compiled model carries its
     plastic state (`set_bearing` sets the yield itself once the breakaway force is known)."""
@@ -121,8 +140,8 @@ BEARING_IWAN = "bearing/iwan_"
 def add_bearing_friction(spec: mujoco.MjSpec, calibration: Calibration, *, yielding: bool) -> None:
     """The bearing as dry friction with presliding hysteresis (``dissipation="physical"``): an
     Iwan element on the bearing's slide (`rig.model.friction`), its presliding distance the
-    calibration's (``bearing_friction``), its breakaway force mu times the settled normal load
-    (`set_bearing`). The slide itself has no spring and no dashpot."""
+    calibration's (``bearing_friction``), its breakaway force mu times the friction test's load
+    (`tilt_test_load_n`, applied by `set_bearing`). The slide itself has no spring and no dashpot."""
     b = calibration["bearing_friction"]
     add_iwan(
         spec,
@@ -137,7 +156,9 @@ def add_bearing_friction(spec: mujoco.MjSpec, calibration: Calibration, *, yield
 def set_bearing(m: mujoco.MjModel, d: mujoco.MjData, bearings: int) -> float:
     """The bearing about the settled state ``d``, in place; returns its breakaway force (N).
 
-    The breakaway force is mu (by number of bearings) times the normal load in ``d``. A stuck
+    The physical bearing (an Iwan element) breaks away at mu (by number of bearings) times the
+    friction test's load (`tilt_test_load_n`). The stand-in's breakaway force is mu times the
+    normal load in ``d`` (`normal_load`), as it was calibrated. A stuck
     ball bearing creeps a fixed presliding distance before it slides, so the presliding
     stiffness and damping (calibrated for ``reference_friction_n``, the friction force of the
     assembled car on one bearing) scale with that force: two bearings, or a larger tilting load,
@@ -150,13 +171,14 @@ def set_bearing(m: mujoco.MjModel, d: mujoco.MjData, bearings: int) -> float:
     if bearing < 0:
         return 0.0
     stiffness, damping, reference_friction, length = _presliding(m)
-    breakaway = BEARING_MU[bearings] * normal_load(m, d, float(length))
     dof, qadr = m.jnt_dofadr[bearing], m.jnt_qposadr[bearing]
     if iwan_in(m, BEARING_IWAN) is not None:  # dry friction: the Iwan element, nothing else
+        breakaway = BEARING_MU[bearings] * tilt_test_load_n(m)
         m.jnt_stiffness[bearing] = 0.0
         m.dof_damping[dof] = 0.0
         set_iwan(m, d, BEARING_IWAN, breakaway)
         return float(breakaway)
+    breakaway = BEARING_MU[bearings] * normal_load(m, d, float(length))
     scale = breakaway / reference_friction
     m.jnt_stiffness[bearing] = stiffness * scale
     m.qpos_spring[qadr] = d.qpos[qadr]

@@ -45,6 +45,9 @@ from .report import MEASURED_HEADER
 __all__ = [
     "METHODS",
     "DEFAULT_LEVEL_N",
+    "STATED_LEVEL_N",
+    "DEFAULT_DISSIPATION",
+    "DISSIPATIONS",
     "DEFAULT_MEASURED_DF_HZ",
     "DEFAULT_FULL_INTERFACE_DF_HZ",
     "DEFAULT_LINEAR_DF_HZ",
@@ -69,6 +72,18 @@ METHODS = ("shaker", "linear")
 #: here; a larger drive slackens it), the load cell's 100 lbf range, a small shaker's rating;
 #: and far above the load cell's noise floor (about 4 mN).
 DEFAULT_LEVEL_N = 1.0
+#: The level (N of load-cell force) the physical dissipation (``dissipation="physical"``) is
+#: fitted at: the seal's friction (models/calibration.json ``seal_friction``) puts the
+#: one-bearing car's first vertical mode at the seed's 9 Hz here. The seed does not print its
+#: level; with the bearing's measured friction (`rig.model.bearing.tilt_test_load_n`) the plate
+#: stays in its presliding at a few tenths of a newton, so the seed's hump, which needs it
+#: sliding, says the seed drove harder. 5 N is well inside the load cell's 100 lbf range and the
+#: coil's rating; a wire drive must still stay below the wire's 3 N pretension.
+STATED_LEVEL_N = 5.0
+#: The dissipation models a study can measure with (`rig.model.options`).
+DISSIPATIONS = CONFIGS["assembled"][1]["dissipation"].choices
+#: What the studies' models lose energy in, unless asked otherwise: the models' own default.
+DEFAULT_DISSIPATION = CONFIGS["assembled"][1]["dissipation"].default
 #: The virtual hub actuators' amplitudes: each input at the test level, or less where its own
 #: drive point's peak response (stuck limit, sensors' units) would exceed the hub z response to
 #: the test level in z. A 1 N fore-aft force or a 1 N m moment on the 1/5-scale hub would move it by
@@ -101,6 +116,7 @@ class Measurement:
     seed: int = 0
     measure_cycles: int = DEFAULT_MEASURE_CYCLES
     control: str = "force"  # the stepped sines' (`rig.measure.excitation.SteppedSine.control`)
+    dissipation: str = DEFAULT_DISSIPATION  # the models' (`rig.model.options`)
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -109,6 +125,10 @@ class Measurement:
             )
         if not self.level_n > 0:
             raise ConfigError(f"the test level must be positive; got {self.level_n} N")
+        if self.dissipation not in DISSIPATIONS:
+            raise ConfigError(
+                f"unknown dissipation {self.dissipation!r}; valid: {', '.join(DISSIPATIONS)}"
+            )
         if self.control not in ("force", "open_loop"):
             raise ConfigError(f"control must be force or open_loop; got {self.control!r}")
         if not isinstance(self.measure_cycles, int) or self.measure_cycles < 1:
@@ -126,10 +146,12 @@ class Measurement:
         return self.method == "shaker"
 
     def build(self, config: str, **options) -> mujoco.MjModel:
-        """`rig.build` with the bearing friction this measurement uses (where the configuration
-        has a bearing)."""
+        """`rig.build` with the bearing friction and the dissipation this measurement uses (where
+        the configuration has them)."""
         if "friction" in CONFIGS[config][1]:
             options.setdefault("friction", self.friction)
+        if "dissipation" in CONFIGS[config][1]:
+            options.setdefault("dissipation", self.dissipation)
         return build(config, **options)
 
     def noise_of(self, model: mujoco.MjModel, test: str = "") -> SensorNoise | None:
@@ -146,6 +168,7 @@ class Measurement:
             return {
                 "method": "linear",
                 "friction": False,
+                "dissipation": self.dissipation,
                 "level_n": None,
                 "control": None,
                 "df_hz": None,
@@ -159,6 +182,7 @@ class Measurement:
         return {
             "method": "shaker",
             "friction": True,
+            "dissipation": self.dissipation,
             "level_n": self.level_n,
             "control": (
                 "force: the load-cell force amplitude held at level_n on every line, or at 90 % of "
@@ -631,6 +655,13 @@ def add_measure_arguments(parser: argparse.ArgumentParser, *, full_interface: bo
         )
     parser.add_argument("--no-noise", action="store_true", help="measure without sensor noise")
     parser.add_argument(
+        "--dissipation",
+        choices=DISSIPATIONS,
+        default=DEFAULT_DISSIPATION,
+        help="what the models lose energy in (default %(default)s): 'physical' is dry friction "
+        f"in the bearing and the seal and a ringing tire, fitted at --level {STATED_LEVEL_N:g}",
+    )
+    parser.add_argument(
         "--open-loop",
         action="store_true",
         help="drive the shaker coil at --level on every line instead of holding the load-cell "
@@ -688,4 +719,5 @@ def measurement_of(args: argparse.Namespace, method: str | None = None) -> Measu
         full_interface_df_hz=full,
         noise=not args.no_noise,
         control="open_loop" if getattr(args, "open_loop", False) else "force",
+        dissipation=getattr(args, "dissipation", DEFAULT_DISSIPATION),
     )

@@ -1,0 +1,113 @@
+"""The physical dissipation (``dissipation="physical"``) at the stated level: the seed's heavily
+damped first vertical mode with one bearing, from friction, changing with level, and gone with
+two bearings (seed §5.3.1, Figs 76 and 86). Quasi-linear (`rig.measure.quasilinear`), at coil
+drives: near 9 Hz the load cell reads within a fifth of the coil's force."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from rig.checks import linear_modes
+from rig.energy import line_budgets
+from rig.measure.linear import linearize_at_rest
+from rig.measure.quasilinear import friction_loops, quasilinear_frf, quasilinear_modes
+from rig.model.bearing import BEARING_IWAN
+from rig.model.build import settled_data
+from rig.model.friction import iwan_in
+from rig.seed import FIRST_VERTICAL_HZ
+from rig.study.measure import STATED_LEVEL_N
+
+LINES_HZ = np.arange(5.0, 13.001, 0.1)
+LEVEL_BAND_HZ = (6.0, 12.0)
+
+
+@pytest.fixture(scope="module")
+def cars(built):
+    return {
+        b: built("assembled", stinger="short", bearings=b, dissipation="physical") for b in (1, 2)
+    }
+
+
+def sprung_and_hub(m, level_n):
+    q = quasilinear_frf(m, level_n=level_n, frequency_hz=LINES_HZ, outputs=["hub:z", "sprung:z"])
+    assert q.converged.all()
+    return q
+
+
+def hump_hz(q) -> float:
+    sprung = np.abs(q.frf.response("sprung:z", q.frf.inputs[0]))
+    return float(LINES_HZ[np.argmax(sprung)])
+
+
+def test_one_bearing_the_first_vertical_mode_is_heavily_damped_by_friction(cars):
+    m = cars[1]
+    line = hump_hz(sprung_and_hub(m, STATED_LEVEL_N))
+    assert line == pytest.approx(FIRST_VERTICAL_HZ, rel=0.15)
+    modes = quasilinear_modes(m, level_n=STATED_LEVEL_N, frequency_hz=line)
+    slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    band = (modes.frequency_hz > 5.0) & (modes.frequency_hz < 13.0)
+    share = np.abs(modes.shapes[slide]) / np.linalg.norm(modes.shapes, axis=0)
+    first = np.flatnonzero(band)[np.argmax(share[band])]
+    assert modes.frequency_hz[first] == pytest.approx(FIRST_VERTICAL_HZ, rel=0.15)
+    assert modes.damping_ratio[first] > 0.1  # heavily damped
+    budget = line_budgets(m, level_n=STATED_LEVEL_N, frequency_hz=[line])[0]
+    hysteresis = sum(v for k, v in budget.loss_by_element.items() if k.endswith(":hysteresis"))
+    assert hysteresis >= 0.5
+    # the plate slides: its bearing moves beyond its presliding distance
+    assert modes.amplitude_m["bearing/iwan"] > iwan_in(m, BEARING_IWAN).presliding_m
+
+
+def test_one_bearing_the_level_changes_the_car_in_6_12_hz(cars):
+    gentle, firm = (sprung_and_hub(cars[1], level) for level in (0.2, 2.0))
+    band = (LINES_HZ >= LEVEL_BAND_HZ[0]) & (LINES_HZ <= LEVEL_BAND_HZ[1])
+    change = np.abs(20 * np.log10(np.abs(firm.frf.H[band, :, 0] / gentle.frf.H[band, :, 0])))
+    assert change.max(axis=0).min() >= 1.0  # hub and sprung both
+
+
+def test_two_bearings_hold_the_plate_and_the_first_mode_is_gone(cars):
+    one, two = (sprung_and_hub(cars[b], STATED_LEVEL_N) for b in (1, 2))
+    presliding = iwan_in(cars[2], BEARING_IWAN).presliding_m
+    assert two.amplitude_m["bearing/iwan"].max() < presliding  # stuck, on every line
+
+    def sprung_max(q):
+        return np.abs(q.frf.response("sprung:z", q.frf.inputs[0])).max()
+
+    assert 20 * np.log10(sprung_max(one) / sprung_max(two)) > 20.0
+
+
+def test_the_quasilinear_modes_at_a_vanishing_level_are_the_stuck_twins(cars, built):
+    m = cars[1]
+    twin = built("assembled", stinger="short", dissipation="physical", friction=False)
+    stuck = [(f, z) for f, z, _ in linear_modes(twin) if 3.0 < f < 60.0]
+    assert stuck
+    modes = quasilinear_modes(m, level_n=1e-9, frequency_hz=10.0)
+    # two linearisations (the twin's, the frictional rig's stuck one) by finite differences of
+    # their own steps: they agree to about 1e-6
+    for f, z in stuck:
+        k = np.argmin(np.abs(modes.frequency_hz - f))
+        assert modes.frequency_hz[k] == pytest.approx(f, rel=1e-5)
+        assert modes.damping_ratio[k] == pytest.approx(z, rel=1e-3, abs=1e-6)
+
+
+def test_a_held_line_keeps_the_sliding_plate_inside_the_stroke(built):
+    """The bare plate slides on its bearing: held at the hardware's limit, a low line's drive is
+    what keeps the armature inside its stroke on the quasi-linear response, where the stuck
+    linearisation (the plate held by its presliding spring) would allow far more."""
+    from rig.measure.excitation import SteppedSine
+    from rig.measure.limits import HOLD_MARGIN, drive_capacity_n
+    from rig.measure.stepped_sine import _Plan
+    from rig.model.fixtures import SHAKER_STROKE_PEAK_M
+
+    m = built("bare", dissipation="physical")
+    excitation = SteppedSine(0.5, 2.0, 0.5, STATED_LEVEL_N, at_limit="hold")
+    plan = _Plan(m, excitation, "shaker", ["plate:z"], warm_start=False, label="bare")
+    stuck = HOLD_MARGIN * drive_capacity_n(m, excitation)
+    assert np.all(plan.cap < 0.5 * stuck)  # sliding: the stuck limit overstates the capacity
+    loops = friction_loops(m, settled_data(m))
+    arm = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")]
+    ss = linearize_at_rest(m)
+    for f, drive in zip(excitation.frequency_hz, plan.drive):
+        swing = abs(plan._line_response(ss, loops, f, drive)[arm])
+        assert swing <= HOLD_MARGIN * SHAKER_STROKE_PEAK_M * (1 + 1e-6)
