@@ -324,7 +324,7 @@ def line_budgets(
     (`rig.measure.quasilinear`): the structure beyond the load cell."""
     from .measure.labels import actuator
     from .measure.linear import linearize_at_rest
-    from .measure.quasilinear import friction_loops, harmonic_balance
+    from .measure.quasilinear import friction_loops, line_response
     from .model.build import settled_data
 
     if not (np.isfinite(level_n) and level_n > 0):
@@ -341,15 +341,11 @@ def line_budgets(
     drive, nv, out = -1j * level_n, model.nv, []
     for f in np.asarray(frequency_hz, float):
         w = 2 * math.pi * f
-        resolvent = np.exp(1j * w * ss.timestep) * np.eye(ss.A.shape[0]) - ss.A
-        X = np.linalg.solve(resolvent, np.column_stack([Bu, loops.columns]))
-        amplitude, _, force, _ = harmonic_balance(
-            (loops.rows @ X[:, :1]).T, (loops.rows @ X[:, 1:])[None], loops.elements, drive
-        )
-        v = (X[:, 0] * drive + X[:, 1:] @ force[0])[nv : 2 * nv]
+        state, amplitude = line_response(ss, loops, Bu, f, drive)
+        v = state[nv : 2 * nv]
         loss = {n: float(math.pi / w * np.real(v.conj() @ c @ v)) for n, c in mats.items()}
         for g, (name, element) in enumerate(zip(loops.names, loops.elements)):
-            a = float(amplitude[0, g])
+            a = float(amplitude[g])
             loss[f"{name}:hysteresis"] = float(element.loss_per_cycle_j(a))
         out.append(
             LineBudget(
@@ -358,7 +354,7 @@ def line_budgets(
                 loss_by_part=_shares(_by_part(loss)),
                 loss_by_element=_shares(loss),
                 friction_amplitude_m={
-                    name: float(amplitude[0, g]) for g, name in enumerate(loops.names)
+                    name: float(amplitude[g]) for g, name in enumerate(loops.names)
                 },
                 loss_per_cycle_j=float(sum(loss.values())),
             )

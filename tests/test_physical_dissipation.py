@@ -47,9 +47,8 @@ def test_one_bearing_the_first_vertical_mode_is_heavily_damped_by_friction(cars)
     assert line == pytest.approx(FIRST_VERTICAL_HZ, rel=0.15)
     modes = quasilinear_modes(m, level_n=STATED_LEVEL_N, frequency_hz=line)
     slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    band = (modes.frequency_hz > 5.0) & (modes.frequency_hz < 13.0)
-    share = np.abs(modes.shapes[slide]) / np.linalg.norm(modes.shapes, axis=0)
-    first = np.flatnonzero(band)[np.argmax(share[band])]
+    first = modes.most_moving(slide, 5.0, 13.0)
+    assert first is not None
     assert modes.frequency_hz[first] == pytest.approx(FIRST_VERTICAL_HZ, rel=0.15)
     assert modes.damping_ratio[first] > 0.1  # heavily damped
     budget = line_budgets(m, level_n=STATED_LEVEL_N, frequency_hz=[line])[0]
@@ -111,3 +110,13 @@ def test_a_held_line_keeps_the_sliding_plate_inside_the_stroke(built):
     for f, drive in zip(excitation.frequency_hz, plan.drive):
         swing = abs(plan._line_response(ss, loops, f, drive)[arm])
         assert swing <= HOLD_MARGIN * SHAKER_STROKE_PEAK_M * (1 + 1e-6)
+
+
+def test_most_moving_picks_the_mode_in_the_band_that_moves_the_dof_most():
+    from rig.measure.quasilinear import QuasiLinearModes
+
+    shapes = np.array([[1.0, 0.1, 0.9, 1.0], [0.0, 1.0, 0.1, 0.0]])  # dof 0's share: 1, .1, .99, 1
+    modes = QuasiLinearModes(np.array([4.0, 8.0, 9.0, 20.0]), np.zeros(4), shapes, {})
+    assert modes.most_moving(0, 5.0, 13.0) == 2
+    assert modes.most_moving(1, 5.0, 13.0) == 1
+    assert modes.most_moving(0, 30.0, 40.0) is None

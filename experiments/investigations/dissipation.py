@@ -72,11 +72,9 @@ def sliding_mode(m, level: float, line_hz: float) -> dict:
     vertical mode's frequency and damping at this level."""
     modes = quasilinear_modes(m, level_n=level, frequency_hz=line_hz)
     slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    band = (modes.frequency_hz >= FIRST_BAND_HZ[0]) & (modes.frequency_hz <= FIRST_BAND_HZ[1])
-    if not band.any():
+    k = modes.most_moving(slide, *FIRST_BAND_HZ)
+    if k is None:
         return {}
-    share = np.abs(modes.shapes[slide]) / np.linalg.norm(modes.shapes, axis=0)
-    k = np.flatnonzero(band)[np.argmax(share[band])]
     return {
         "frequency_hz": round(float(modes.frequency_hz[k]), 2),
         "damping_ratio": round(float(modes.damping_ratio[k]), 3),

@@ -35,6 +35,7 @@ __all__ = [
     "check_predicted_limits",
     "drive_capacity_n",
     "predicted_drive_n",
+    "travel_room",
     "wire_pretension_n",
 ]
 
@@ -111,26 +112,33 @@ def predicted_drive_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndar
 HOLD_MARGIN = 0.9
 
 
+def travel_room(model: mujoco.MjModel, d0: mujoco.MjData) -> dict[str, float]:
+    """What a test may swing each limited element by about the settled state ``d0``: the
+    armature's stroke left beside its settled place (m), the wire's stretch before it goes
+    slack (m), for those the model has."""
+    room = {}
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature") >= 0:
+        q0 = float(
+            d0.sensordata[
+                model.sensor_adr[find(model, mujoco.mjtObj.mjOBJ_SENSOR, "shaker/q:armature")]
+            ]
+        )
+        room["armature"] = SHAKER_STROKE_PEAK_M - abs(q0)
+    t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    if t >= 0:
+        room["wire"] = float(d0.ten_length[t] - model.tendon_lengthspring[t, 1])
+    return room
+
+
 def drive_capacity_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndarray:
     """The largest coil drive amplitude (N) on each line of a stepped sine through the shaker
     that the hardware carries, by the stuck linearisation: the coil's rating, the armature's
     stroke about its settled place, the wire's pretension."""
     f, swing = _swing_per_n(model, excitation)
     capacity = np.full(f.size, SHAKER_FORCE_RATING_N)
-    d0 = settled_data(model)
-    if "armature" in swing:
-        q0 = float(
-            d0.sensordata[
-                model.sensor_adr[find(model, mujoco.mjtObj.mjOBJ_SENSOR, "shaker/q:armature")]
-            ]
-        )
-        capacity = np.minimum(
-            capacity, (SHAKER_STROKE_PEAK_M - abs(q0)) / np.abs(swing["armature"])
-        )
-    if "wire" in swing:
-        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-        stretch = float(d0.ten_length[t] - model.tendon_lengthspring[t, 1])
-        capacity = np.minimum(capacity, stretch / np.abs(swing["wire"]))
+    room = travel_room(model, settled_data(model))
+    for name, h in swing.items():
+        capacity = np.minimum(capacity, room[name] / np.abs(h))
     return capacity
 
 
@@ -202,24 +210,19 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
         if isinstance(excitation, SteppedSine)
         else (lambda k: "the multisine")
     )
+    room = travel_room(model, d0)
     if "armature" in peak:
-        q0 = float(
-            d0.sensordata[
-                model.sensor_adr[find(model, mujoco.mjtObj.mjOBJ_SENSOR, "shaker/q:armature")]
-            ]
-        )
-        travel = abs(q0) + peak["armature"]
+        travel = SHAKER_STROKE_PEAK_M - room["armature"] + peak["armature"]
         k = int(np.argmax(travel))
         if travel[k] > SHAKER_STROKE_PEAK_M:
-            allowed = level * (SHAKER_STROKE_PEAK_M - abs(q0)) / float(peak["armature"][k])
+            allowed = level * room["armature"] / float(peak["armature"][k])
             raise InvalidTestError(
                 f"{label}: the shaker's armature would leave its stroke on {where(k)} at --level {level:g} N "
                 f"({1e3 * travel[k]:.1f} mm from its centre, predicted by the stuck linearisation; the VG-100 has "
                 f"+/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm); lower the level to at most {_down(allowed)} N"
             )
     if "wire" in peak:
-        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-        stretch = float(d0.ten_length[t] - model.tendon_lengthspring[t, 1])
+        stretch = room["wire"]
         k = int(np.argmax(peak["wire"]))
         if peak["wire"][k] > stretch:
             pretension = wire_pretension_n(model)

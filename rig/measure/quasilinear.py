@@ -42,6 +42,7 @@ __all__ = [
     "QuasiLinear",
     "friction_loops",
     "harmonic_balance",
+    "line_response",
     "quasilinear_frf",
     "QuasiLinearModes",
     "quasilinear_modes",
@@ -134,6 +135,24 @@ def harmonic_balance(
     return X, delta, force, converged
 
 
+def line_response(
+    ss: StateSpace, loops: FrictionLoops, input_column: np.ndarray, frequency_hz: float, drive
+) -> tuple[np.ndarray, np.ndarray]:
+    """One line's steady state at the complex drive amplitude ``drive`` of the input column
+    ``input_column`` (of ``ss.B``'s rows): the complex state amplitude, and each friction
+    element's amplitude (m), with the elements at their describing functions (stuck, none)."""
+    z = np.exp(2j * np.pi * float(frequency_hz) * ss.timestep)
+    resolvent = z * np.eye(ss.A.shape[0]) - ss.A
+    if not loops.names:
+        return np.linalg.solve(resolvent, input_column) * drive, np.zeros(0)
+    X = np.linalg.solve(resolvent, np.column_stack([input_column, loops.columns]))
+    Xu, Xf = X[:, :1], X[:, 1:]
+    amplitude, _, force, _ = harmonic_balance(
+        (loops.rows @ Xu).T, (loops.rows @ Xf)[None], loops.elements, drive
+    )
+    return Xu[:, 0] * drive + Xf @ force[0], amplitude[0]
+
+
 @dataclass(frozen=True)
 class QuasiLinear:
     """A quasi-linear stepped sine: the FRF (response per load-cell force), and per line the
@@ -214,6 +233,15 @@ class QuasiLinearModes:
     shapes: np.ndarray
     amplitude_m: dict[str, float]
 
+    def most_moving(self, dof: int, f_min_hz: float, f_max_hz: float) -> int | None:
+        """The index of the mode in the band whose shape moves tangent-space ``dof`` most,
+        relative to its whole shape (None: no mode in the band)."""
+        band = (self.frequency_hz >= f_min_hz) & (self.frequency_hz <= f_max_hz)
+        if not band.any():
+            return None
+        share = np.abs(self.shapes[dof]) / np.linalg.norm(self.shapes, axis=0)
+        return int(np.flatnonzero(band)[np.argmax(share[band])])
+
 
 def quasilinear_modes(
     model: mujoco.MjModel,
@@ -228,16 +256,15 @@ def quasilinear_modes(
     line's frequency. A friction-damped mode's frequency and damping at a level, which a modal
     fit of an amplitude-dependent FRF estimates only roughly."""
     d = settled_data(model) if data is None else data
-    line = quasilinear_frf(
-        model, level_n=level_n, frequency_hz=[frequency_hz], outputs=["hub:z"], data=d
-    )
-    amplitudes = {name: float(a[0]) for name, a in line.amplitude_m.items()}
     loops = friction_loops(model, d)
     ss = linearize_at_rest(model, d)
+    column = ss.B[:, actuator(model, "shaker", "shaker")]
+    _, amplitude = line_response(ss, loops, column, frequency_hz, -1j * level_n)
+    amplitudes = {name: float(a) for name, a in zip(loops.names, amplitude)}
     nv, omega = model.nv, 2 * np.pi * float(frequency_hz)
     gains = np.zeros((len(loops.names), ss.A.shape[0]))
-    for g, (name, element) in enumerate(zip(loops.names, loops.elements)):
-        k_eq, k_loss = element.describing_function(np.array([amplitudes[name]]))
+    for g, element in enumerate(loops.elements):
+        k_eq, k_loss = element.describing_function(amplitude[g : g + 1])
         direction = loops.rows[g, :nv]
         gains[g, :nv] = (k_eq[0] - element.stuck_stiffness_n_per_m) * direction
         gains[g, nv : 2 * nv] = k_loss[0] / omega * direction

@@ -41,15 +41,15 @@ import fbs
 from ..errors import ConfigError, DivergenceError, InvalidTestError
 from ..io.store import read_checkpoint, write_checkpoint
 from ..model.build import settled_data
-from ..model.fixtures import SHAKER_FORCE_RATING_N, SHAKER_STROKE_PEAK_M
+from ..model.fixtures import SHAKER_FORCE_RATING_N
 from ..model.friction import tendon_jacobian
 from ..progress import Progress
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
 from .labels import input_weights
-from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n
+from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n, travel_room
 from .linear import linearize_at_rest, transfer
-from .quasilinear import friction_loops, harmonic_balance
+from .quasilinear import friction_loops, line_response
 from .readout import (
     Readout,
     SensorNoise,
@@ -299,18 +299,7 @@ class _Plan:
     def _line_response(self, ss, loops, f_hz: float, drive_n: float) -> np.ndarray:
         """The complex state amplitude of a line's steady state at a drive amplitude: the stuck
         linearisation's, with the friction elements (if any) at their describing functions."""
-        z = np.exp(2j * np.pi * f_hz * self.dt)
-        resolvent = z * np.eye(ss.A.shape[0]) - ss.A
-        Bu = ss.B @ self.weights
-        U = -1j * drive_n
-        if not loops.names:
-            return np.linalg.solve(resolvent, Bu) * U
-        Xu, Xf = np.split(
-            np.linalg.solve(resolvent, np.column_stack([Bu, loops.columns])), [1], axis=1
-        )
-        G_du, G_df = (loops.rows @ Xu).T, (loops.rows @ Xf)[None]
-        _, _, force, _ = harmonic_balance(G_du, G_df, loops.elements, U)
-        return Xu[:, 0] * U + Xf @ force[0]
+        return line_response(ss, loops, ss.B @ self.weights, f_hz, -1j * drive_n)[0]
 
     def _load_cell_amplitude(self, ss, x: np.ndarray) -> float:
         """The load-cell force amplitude of a steady state's complex amplitude ``x``."""
@@ -327,17 +316,16 @@ class _Plan:
         cap = HOLD_MARGIN * drive_capacity_n(m, self.excitation)
         if not loops.names:
             return cap
-        travel = []  # (state row map, room): the armature's stroke left, the wire's stretch
-        arm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
-        if arm >= 0:
+        travel = []  # (the state's row of each limited element, the swing it may take)
+        for name, room in travel_room(m, d0).items():
             row = np.zeros(ss.A.shape[0])
-            row[m.jnt_dofadr[arm]] = 1.0
-            travel.append((row, SHAKER_STROKE_PEAK_M - abs(float(d0.qpos[m.jnt_qposadr[arm]]))))
-        wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-        if wire >= 0:
-            row = np.zeros(ss.A.shape[0])
-            row[: m.nv] = tendon_jacobian(m, d0, wire)
-            travel.append((row, float(d0.ten_length[wire] - m.tendon_lengthspring[wire, 1])))
+            if name == "armature":
+                arm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+                row[m.jnt_dofadr[arm]] = 1.0
+            else:
+                wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+                row[: m.nv] = tendon_jacobian(m, d0, wire)
+            travel.append((row, room))
         for k, f in enumerate(self.excitation.frequency_hz):
             for _ in range(HOLD_ITERATIONS):
                 drive = min(self.drive[k], cap[k])
