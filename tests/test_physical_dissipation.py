@@ -91,8 +91,8 @@ def test_the_quasilinear_modes_at_a_vanishing_level_are_the_stuck_twins(cars, bu
 
 
 def test_a_held_line_keeps_the_sliding_plate_inside_the_stroke(built):
-    """The bare plate slides on its bearing: held at the hardware's limit, a low line's drive is
-    what keeps the armature inside its stroke on the quasi-linear response, where the stuck
+    """The bare plate slides on its bearing: held at the hardware's limit, a low line's largest
+    drive keeps the armature inside its stroke on the quasi-linear response, where the stuck
     linearisation (the plate held by its presliding spring) would allow far more."""
     from rig.measure.excitation import SteppedSine
     from rig.measure.limits import HOLD_MARGIN, drive_capacity_n
@@ -107,8 +107,9 @@ def test_a_held_line_keeps_the_sliding_plate_inside_the_stroke(built):
     loops = friction_loops(m, settled_data(m))
     arm = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")]
     ss = linearize_at_rest(m)
-    for f, drive in zip(excitation.frequency_hz, plan.drive):
-        swing = abs(plan._line_response(ss, loops, f, drive)[arm])
+    # at the cap itself, the largest drive the controller may raise a line to
+    for f, cap in zip(excitation.frequency_hz, plan.cap):
+        swing = abs(plan._line_response(ss, loops, f, cap)[arm])
         assert swing <= HOLD_MARGIN * SHAKER_STROKE_PEAK_M * (1 + 1e-6)
 
 

@@ -311,7 +311,7 @@ class _Plan:
         (`drive_capacity_n`, by the stuck linearisation). With friction elements a sliding
         element lets the armature and the wire swing further than stuck (the bare plate slides
         on its bearing), so each line's capacity is found again on its quasi-linear response at
-        the drive it would be held at, until that drive fits."""
+        that capacity itself (the controller may raise the drive to it), until it fits."""
         m = self.model
         cap = HOLD_MARGIN * drive_capacity_n(m, self.excitation)
         if not loops.names:
@@ -327,8 +327,8 @@ class _Plan:
                 row[: m.nv] = tendon_jacobian(m, d0, wire)
             travel.append((row, room))
         for k, f in enumerate(self.excitation.frequency_hz):
-            for _ in range(HOLD_ITERATIONS):
-                drive = min(self.drive[k], cap[k])
+            for _ in range(HOLD_ITERATIONS):  # the cap must fit at itself: the controller may reach it
+                drive = cap[k]
                 x = self._line_response(ss, loops, f, drive)
                 room = min(
                     [SHAKER_FORCE_RATING_N]
