@@ -327,7 +327,9 @@ class _Plan:
                 row[: m.nv] = tendon_jacobian(m, d0, wire)
             travel.append((row, room))
         for k, f in enumerate(self.excitation.frequency_hz):
-            for _ in range(HOLD_ITERATIONS):  # the cap must fit at itself: the controller may reach it
+            for _ in range(
+                HOLD_ITERATIONS
+            ):  # the cap must fit at itself: the controller may reach it
                 drive = cap[k]
                 x = self._line_response(ss, loops, f, drive)
                 room = min(
