@@ -189,7 +189,11 @@ def by_level(bench: Bench, **options) -> dict:
     for bearings in (1, 2):
         entries, responses = {}, {}
         for level in LEVELS_N:
-            b = Bench(dataclasses.replace(bench.measurement, level_n=level))
+            b = Bench(
+                dataclasses.replace(bench.measurement, level_n=level),
+                checkpoints=bench.checkpoints,
+                resume=bench.resume,
+            )
             f = b.lines(*BY_LEVEL_LINES_HZ)
             m = b.measurement.build("assembled", stinger="short", bearings=bearings, **options)
             frf = b.shaker(

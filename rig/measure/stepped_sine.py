@@ -44,9 +44,10 @@ from ..model.build import settled_data
 from ..model.fixtures import SHAKER_FORCE_RATING_N
 from ..model.friction import tendon_jacobian
 from ..progress import Progress
+from .control import next_drive
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
-from .labels import input_weights
+from .labels import find, input_weights
 from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n, travel_room
 from .linear import linearize_at_rest, transfer
 from .quasilinear import friction_loops, line_response
@@ -235,6 +236,10 @@ class _Plan:
             else:
                 self.cap = self._held_capacity(ss, loops, d0)
                 self.drive = np.minimum(self.drive, self.cap)
+        #: the limited elements' sensors a held line's travel is measured on (`_travel_of`)
+        self.travel = (
+            self._travel_sensors(d0) if self.controlled and excitation.at_limit == "hold" else []
+        )
         self.starts = self._steady_states(d0, ss, loops) if warm_start else None
         #: per output: the peak of the stuck linearisation's FRF, the scale of a line's cycle-to-cycle change
         self.scale = np.abs(self._stuck_frf(ss, self._scale_frequencies(ss))).max(axis=0)
@@ -341,6 +346,28 @@ class _Plan:
                 cap[k] = HOLD_MARGIN * room
         return cap
 
+    def _travel_sensors(self, d0) -> list[tuple[int, float, float, bool]]:
+        """Per limited element (`travel_room`): its sensor's address, its settled reading, the
+        swing it has room for and whether both directions use that room (the armature's stroke)
+        or only a shortening (the wire's slack)."""
+        m, out = self.model, []
+        for name, room in travel_room(m, d0).items():
+            sensor = "shaker/q:armature" if name == "armature" else "len:wire"
+            adr = int(m.sensor_adr[find(m, mujoco.mjtObj.mjOBJ_SENSOR, sensor)])
+            out.append((adr, float(d0.sensordata[adr]), room, name == "armature"))
+        return out
+
+    def _room_scale(self, samples: np.ndarray) -> float:
+        """How many times its travel over ``samples`` (n, n_limited) a line may swing to stay
+        within `HOLD_MARGIN` of each limited element's room (inf with none)."""
+        scale = math.inf
+        for j, (_, centre, room, both) in enumerate(self.travel):
+            swing = samples[:, j] - centre
+            used = float(np.abs(swing).max() if both else max(0.0, -swing.min()))
+            if used > 0:
+                scale = min(scale, HOLD_MARGIN * room / used)
+        return scale
+
     def _predicted_drive(self, ss, loops) -> np.ndarray:
         """Each line's coil drive that puts the level through the load cell, as the model
         predicts it (the stuck linearisation's; with friction elements, iterated on their
@@ -421,9 +448,13 @@ class _Plan:
         warmstart = None
         halves, chunk = 0, need
         ys, forces = [], []  # the line's mapped samples, chunk by chunk
+        travels = []  # the limited elements' sensors, chunk by chunk (a held line's)
+        travel_rows = [adr for adr, *_ in self.travel]
         change = remaining = math.inf
         drive = float(self.drive[k])
         history = [drive]
+        tried: list[tuple[float, float]] = []  # (drive, load-cell force) of each settled drive
+        room_held = False  # the drive stopped rising where the measured travel has no more room
         since = 0  # half cycles run when the drive last changed: the settling is judged after it
 
         def window(cycles_from: float, cycles_to: float) -> tuple[np.ndarray, np.ndarray]:
@@ -474,6 +505,9 @@ class _Plan:
             forces.append(chunk_force)
             y, force = np.concatenate(ys), np.concatenate(forces)
             ys, forces = [y], [force]
+            if travel_rows:
+                travels.append(sensordata[0][:, travel_rows])
+                travels = [np.concatenate(travels)]
             state = states[0, -1]
             halves += n_new
             end = halves / 2  # cycles run
@@ -485,7 +519,11 @@ class _Plan:
                 change = float(np.max((np.abs(latest - earlier) / self.scale)[self.judged]))
                 remaining = change * self.extrapolation(f)
                 if remaining <= exc.tolerance:
-                    corrected = self._corrected_drive(drive, window(end - 1, end)[1], k, label)
+                    a, b = exc.cycle_start(f, dt, end - 1), exc.cycle_start(f, dt, end)
+                    room = self._room_scale(travels[0][a:b]) if travel_rows else math.inf
+                    corrected, room_held = self._corrected_drive(
+                        drive, window(end - 1, end)[1], k, label, tried, room
+                    )
                     if corrected is None or len(history) > exc.max_corrections or halves >= cap:
                         break
                     drive, since, chunk = corrected, halves, need  # settle again at the new drive
@@ -531,29 +569,42 @@ class _Plan:
             drive,
             force_amplitude,
             drives,
-            bool(drive >= self.cap[k]),
+            bool(drive >= self.cap[k] or room_held),
             frf_noise_variance(noise, H, force_amplitude, f, force_m.size),
             draws,
         )
 
-    def _corrected_drive(self, drive: float, force: np.ndarray, k: int, label: str) -> float | None:
+    def _corrected_drive(
+        self,
+        drive: float,
+        force: np.ndarray,
+        k: int,
+        label: str,
+        tried: list[tuple[float, float]],
+        room_scale: float = math.inf,
+    ) -> tuple[float | None, bool]:
         """Under force control, the drive that brings the last cycle's load-cell force (its
-        fundamental) to the level, within the line's cap, if it is off by more than the
-        tolerance and can still change; else None."""
+        fundamental) to the level (`rig.measure.control.next_drive` on the drives ``tried``,
+        which it extends), within the line's cap and the room its measured travel leaves
+        (``room_scale``), if it is off by more than the tolerance and can still change, else None;
+        and whether the line is held where its travel has no more room."""
         if not self.controlled:
-            return None
+            return None, False
         f_hz = float(self.excitation.frequency_hz[k])
         measured = float(abs(sine_fit(force[:, None], self.dt, f_hz)[0]))
         level = self.excitation.level_n
         if measured > 0 and abs(measured / level - 1.0) <= self.excitation.force_tolerance:
-            return None
+            return None, False
         if measured <= 0:
             raise InvalidTestError(
                 f"{label}: the load cell reads no force on the {f_hz:g} Hz line: force control cannot hold "
                 f"{level:g} N; check the stinger or wire"
             )
-        corrected = min(drive * level / measured, float(self.cap[k]))
-        return None if corrected == drive else corrected
+        tried.append((drive, measured))
+        wanted = next_drive(tried, level, cap_n=float(self.cap[k]))
+        corrected = next_drive(tried, level, cap_n=float(self.cap[k]), room_scale=room_scale)
+        held = corrected < wanted and corrected <= drive
+        return (None if corrected == drive else corrected), held
 
 
 def _fingerprint(model, excitation, input, outputs, noise, warm_start, settle_on=None) -> str:

@@ -17,20 +17,22 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import re
 import sys
 import time
 import warnings
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 import fbs
 
-from ..errors import ConfigError
-from ..io.store import StoredFRF, provenance
+from ..errors import ConfigError, DivergenceError, InvalidTestError
+from ..io.store import StoredFRF, provenance, stored_state
 from ..measure.excitation import SteppedSine
 from ..measure.fixture_frf import TRANSLATION_DOFS, overhead_wire_frf, suspension_on_overhead_wire
 from ..measure.labels import HUB_INTERFACE
@@ -202,9 +204,18 @@ class Measurement:
 @dataclass
 class Bench:
     """Runs a study's tests under one `Measurement`, keeping each FRF's coherence and how long
-    the tests took; prints a line per test (a study's progress)."""
+    the tests took; prints a line per test (a study's progress).
+
+    With ``checkpoints`` (a folder), every stepped sine keeps its finished lines in a file of
+    its own there as it runs (`rig.measure.stepped_sine.stepped_sine`'s checkpoint), so a
+    study stopped by an interrupt or by an invalid test loses none of the tests it finished;
+    ``resume`` reads them back (a finished test costs nothing, an unfinished one continues, one
+    that failed runs afresh), else every test starts afresh. A test that keeps noise draws is
+    not checkpointed (its draws are not stored)."""
 
     measurement: Measurement
+    checkpoints: Path | None = None
+    resume: bool = False
     coherence: dict = field(default_factory=dict)  # name -> (n_freq, n_out, n_in)
     unsettled: dict = field(
         default_factory=dict
@@ -299,6 +310,7 @@ class Bench:
                         noise=self.measurement.noise_of(model, name),
                         label=name,
                         noise_draws=noise_draws,
+                        **self._checkpoint(name, keep=not noise_draws),
                     )
                 )
             frf = results[0].frf
@@ -346,6 +358,7 @@ class Bench:
                             outputs=dofs,
                             label=f"{name} ({dof})",
                             settle_on=[dof],
+                            **self._checkpoint(f"{name} ({dof})"),
                         )
                     )
                     H[:, :, j] = results[-1].frf.H[:, :, 0]
@@ -405,15 +418,36 @@ class Bench:
         on_wire = self.full(name, model, f, HUB_INTERFACE, tolerance=FIXTURE_REMOVAL_TOLERANCE)
         return fbs.decouple(on_wire, overhead_wire_frf(model, f), interface=list(TRANSLATION_DOFS))
 
+    def _checkpoint(self, label: str, keep: bool = True) -> dict:
+        """The checkpoint arguments of the stepped sine ``label`` (none without `checkpoints`
+        or when not ``keep``): its own file, resumed if asked and it did not fail."""
+        if self.checkpoints is None or not keep:
+            return {}
+        self.checkpoints.mkdir(parents=True, exist_ok=True)
+        path = self.checkpoints / (re.sub(r"[^A-Za-z0-9_.-]+", "_", label).strip("_") + ".h5")
+        resume = self.resume and stored_state(path, label).kind != "failed"
+        return {"checkpoint": path, "resume": resume}
+
     @contextlib.contextmanager
     def _tests(self, name: str):
         """Around the stepped sines of test ``name``: yields a list for their results
         (`SteppedSineResult`), and afterwards keeps how their lines settled (`_settling`), one
-        line instead of a warning each."""
+        line instead of a warning each. An invalid test or an interrupt says where the tests
+        finished so far are kept."""
         results: list = []
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            yield results
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                yield results
+        except (InvalidTestError, DivergenceError, KeyboardInterrupt):
+            if self.checkpoints is not None:
+                print(
+                    f"  {name} stopped; the tests finished so far are kept in {self.checkpoints}: "
+                    "the same command with --resume continues from them",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            raise
         self._settling(name, results, caught)
 
     def results(self) -> dict:
@@ -667,6 +701,17 @@ def add_measure_arguments(parser: argparse.ArgumentParser, *, full_interface: bo
         help="drive the shaker coil at --level on every line instead of holding the load-cell "
         "force at it",
     )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue from the measured tests kept in OUT/tests (each stepped sine's finished "
+        "lines, saved as it runs): a finished test is read back, an unfinished one continues, "
+        "one that stopped on an invalid line runs again; without it every test runs afresh",
+    )
+
+
+#: The folder under a study's --out where its measured tests keep their lines as they run.
+TESTS_DIR = "tests"
 
 
 def run_methods(
@@ -679,7 +724,11 @@ def run_methods(
     ``announce`` (with ``{method}``) is printed before each run."""
     runs = {}
     for method in ["shaker", "linear"] if args.measure == "shaker" else ["linear"]:
-        bench = Bench(measurement_of(args, method))
+        bench = Bench(
+            measurement_of(args, method),
+            checkpoints=args.out / TESTS_DIR if method == "shaker" else None,
+            resume=getattr(args, "resume", False),
+        )
         if announce:
             print(announce.format(method=method), flush=True)
         runs[method] = (bench, *evaluate(bench, *extra))

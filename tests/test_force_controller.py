@@ -1,0 +1,61 @@
+"""The force controller's drive update (`rig.measure.control.next_drive`) and a held line of a
+frictional rig that the stuck prediction cannot hold: the suspension alone on its stinger, whose
+plate and seal slide at the stated level."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from rig.measure.control import MAX_DRIVE_STEP, next_drive
+from rig.measure.excitation import SteppedSine
+from rig.measure.limits import HOLD_MARGIN, travel_room
+from rig.measure.stepped_sine import stepped_sine
+from rig.model.build import settled_data
+from rig.study.measure import STATED_LEVEL_N
+
+
+def test_a_linear_line_is_corrected_in_one_proportional_step():
+    assert next_drive([(3.0, 1.5)], 2.0) == pytest.approx(4.0)
+    assert next_drive([(3.0, 1.5)], 2.0, cap_n=3.5) == 3.5
+
+
+def test_a_correction_changes_the_drive_by_at_most_its_step():
+    assert next_drive([(7.0, 0.93)], 5.0) == pytest.approx(7.0 * MAX_DRIVE_STEP)
+    assert next_drive([(7.0, 50.0)], 5.0) == pytest.approx(7.0 / MAX_DRIVE_STEP)
+
+
+def test_a_jump_is_bracketed_and_the_drive_found_between_the_drives_tried():
+    """7 N gave 0.93 N and 14 N gave 10.7 N (the force per drive jumped as the seal broke away):
+    the proportional step from 14 N (6.5 N) leaves the bracket, the log-log secant stays in it."""
+    tried = [(7.0, 0.93), (14.0, 10.73)]
+    got = next_drive(tried, 5.0)
+    assert 7.0 < got < 14.0
+    slope = math.log(10.73 / 0.93) / math.log(2.0)
+    assert got == pytest.approx(7.0 * (5.0 / 0.93) ** (1 / slope))
+
+
+def test_the_measured_travel_stops_a_rise_but_never_lowers_the_drive():
+    assert next_drive([(10.0, 1.0)], 5.0, room_scale=1.3) == pytest.approx(13.0)
+    assert next_drive([(10.0, 1.0)], 5.0, room_scale=0.5) == 10.0
+    assert next_drive([(10.0, 9.0)], 5.0, room_scale=0.5) == pytest.approx(10.0 * 5 / 9)
+    with pytest.raises(ValueError, match="positive"):
+        next_drive([(10.0, 0.0)], 5.0)
+
+
+def test_the_sliding_suspension_alone_reaches_the_level_past_the_coils_jump(built):
+    """Physical dissipation at the stated level: on the suspension alone's 3.6 Hz line the seal
+    breaks away and the corner bounces on its coil, so the load cell's force per drive jumps
+    (the proportional correction, from 7 to 38 N, took the armature out of its stroke); the
+    controller's limited, bracketed steps find the level inside the stroke."""
+    m = built("suspension_only", support="stinger", stinger="short", dissipation="physical")
+    exc = SteppedSine(3.6, 3.6, 0.1, STATED_LEVEL_N, at_limit="hold")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = stepped_sine(m, exc, input="shaker", outputs=["hub:z"])
+    room = travel_room(m, settled_data(m))["armature"]
+    assert abs(r.force_n[0] / STATED_LEVEL_N - 1) <= exc.force_tolerance
+    assert np.abs(r.frf.H[0, 0, 0]) * r.force_n[0] < HOLD_MARGIN * room
+    steps = np.diff(np.log(r.drive_history_n[0][np.isfinite(r.drive_history_n[0])]))
+    assert steps.size >= 2 and np.all(np.abs(steps) <= math.log(MAX_DRIVE_STEP) + 1e-12)
