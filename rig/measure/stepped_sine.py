@@ -455,6 +455,7 @@ class _Plan:
         history = [drive]
         tried: list[tuple[float, float]] = []  # (drive, load-cell force) of each settled drive
         room_held = False  # the drive stopped rising where the measured travel has no more room
+        checked = False  # the force was checked at this drive before the line settled
         since = 0  # half cycles run when the drive last changed: the settling is judged after it
 
         def window(cycles_from: float, cycles_to: float) -> tuple[np.ndarray, np.ndarray]:
@@ -518,18 +519,28 @@ class _Plan:
                 )
                 change = float(np.max((np.abs(latest - earlier) / self.scale)[self.judged]))
                 remaining = change * self.extrapolation(f)
-                if remaining <= exc.tolerance:
+                settled = remaining <= exc.tolerance
+                # A controlled line that has spent half its time left at this drive without
+                # settling (a slow, lightly damped mode far from the line) is corrected on the
+                # force it has, as a controller would, rather than measured off its level.
+                overdue = self.controlled and not checked and 2 * (halves - since) >= cap - since
+                if settled or overdue:
                     a, b = exc.cycle_start(f, dt, end - 1), exc.cycle_start(f, dt, end)
                     room = self._room_scale(travels[0][a:b]) if travel_rows else math.inf
                     corrected, room_held = self._corrected_drive(
                         drive, window(end - 1, end)[1], k, label, tried, room
                     )
                     if corrected is None or len(history) > exc.max_corrections or halves >= cap:
-                        break
-                    drive, since, chunk = corrected, halves, need  # settle again at the new drive
-                    history.append(drive)
-                    change = remaining = math.inf
-                    continue
+                        if settled:
+                            break
+                        checked = True  # on its level, or it cannot change: settle on
+                    else:
+                        # settle again at the new drive
+                        drive, since, chunk = corrected, halves, need
+                        history.append(drive)
+                        change = remaining = math.inf
+                        checked = False
+                        continue
             if halves >= cap:
                 break
             chunk = max(1, (halves - since) // 2)  # grow the line by half its length at this drive
