@@ -59,3 +59,18 @@ def test_the_sliding_suspension_alone_reaches_the_level_past_the_coils_jump(buil
     assert np.abs(r.frf.H[0, 0, 0]) * r.force_n[0] < HOLD_MARGIN * room
     steps = np.diff(np.log(r.drive_history_n[0][np.isfinite(r.drive_history_n[0])]))
     assert steps.size >= 2 and np.all(np.abs(steps) <= math.log(MAX_DRIVE_STEP) + 1e-12)
+
+
+@pytest.mark.slow
+def test_a_line_that_settles_slowly_is_still_corrected_to_its_level(built):
+    """The physical car at the stated level, long stinger, 40.5 Hz: a slow, lightly damped mode
+    far from the line keeps it from settling within its cap, so it never reached the point where
+    a settled line is corrected and was measured off its level; it is corrected halfway instead."""
+    m = built("assembled", stinger="long", dissipation="physical")
+    exc = SteppedSine(40.5, 40.5, 0.1, STATED_LEVEL_N, at_limit="hold")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = stepped_sine(m, exc, input="shaker", outputs=["hub:z", "sprung:z"], nthread=1)
+    assert not r.converged[0]
+    assert np.isfinite(r.drive_history_n[0]).sum() >= 2
+    assert abs(r.force_n[0] / STATED_LEVEL_N - 1) <= exc.force_tolerance
