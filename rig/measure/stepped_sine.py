@@ -530,7 +530,11 @@ class _Plan:
                     corrected, room_held = self._corrected_drive(
                         drive, window(end - 1, end)[1], k, label, tried, room
                     )
-                    if corrected is None or len(history) > exc.max_corrections or halves >= cap:
+                    if (
+                        corrected is None
+                        or len(history) > exc.max_corrections
+                        or cap - halves < need  # no time left to settle at another drive
+                    ):
                         if settled:
                             break
                         checked = True  # on its level, or it cannot change: settle on
