@@ -13,6 +13,7 @@ import numpy as np
 from ..errors import ConfigError, DivergenceError, InvalidTestError
 from ..model.build import settled_data
 from ..model.fixtures import SHAKER_FORCE_RATING_N, SHAKER_STROKE_PEAK_M
+from ..model.readouts import tire_force
 from .labels import find, output_rows
 from .linear import drive_point_label, load_cell_force_rows
 
@@ -25,6 +26,8 @@ __all__ = [
     "check_divergence",
     "check_wire_taut",
     "check_shaker",
+    "TireContact",
+    "check_tire_on_road",
 ]
 
 
@@ -286,4 +289,93 @@ def check_shaker(
             f"{label}: the shaker's armature leaves its stroke on the {names[b]} at {level_n:g} N, "
             f"t = {step * dt:.4f} s ({1e3 * np.abs(q[b]).max():.1f} mm from its centre, the VG-100 has "
             f"+/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm); lower the level"
+        )
+
+
+@dataclass(frozen=True)
+class TireContact:
+    """What the road force of a model's tire is made of, read off its sensors: the radial
+    path's tendons (the static curve's compression-only ramps, the foam's Maxwell branch and its
+    loss dashpot), each's length and rate sensor rows, dead band, stiffness and damping
+    (`rig.model.readouts.tire_force` in the time domain)."""
+
+    length_rows: np.ndarray
+    rate_rows: np.ndarray
+    lower_m: np.ndarray
+    upper_m: np.ndarray
+    stiffness_n_per_m: np.ndarray
+    damping_n_s_per_m: np.ndarray
+    static_n: float
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> TireContact | None:
+        """The model's tire on the road, or None (no tire, or a tire not on the road plate)."""
+        tendons = [
+            t
+            for t in range(model.ntendon)
+            if model.tendon(t).name.startswith(("tire/static_", "tire/maxwell_", "tire/loss_"))
+        ]
+        if not tendons:
+            return None
+        rows = []
+        for kind in ("len", "rate"):
+            rows.append(
+                np.array(
+                    [
+                        model.sensor_adr[
+                            find(
+                                model, mujoco.mjtObj.mjOBJ_SENSOR, f"{kind}:{model.tendon(t).name}"
+                            )
+                        ]
+                        for t in tendons
+                    ]
+                )
+            )
+        return cls(
+            rows[0],
+            rows[1],
+            model.tendon_lengthspring[tendons, 0].copy(),
+            model.tendon_lengthspring[tendons, 1].copy(),
+            model.tendon_stiffness[tendons].copy(),
+            model.tendon_damping[tendons].copy(),
+            float(tire_force(model, settled_data(model))),
+        )
+
+    def road_force_n(self, sensordata: np.ndarray) -> np.ndarray:
+        """The road's force on the tire (N, upward positive), (..., n_step), from sensor rows
+        (..., n_step, nsensordata)."""
+        L, v = sensordata[..., self.length_rows], sensordata[..., self.rate_rows]
+        spring = np.where(
+            L < self.lower_m,
+            -self.stiffness_n_per_m * (L - self.lower_m),
+            np.where(L > self.upper_m, -self.stiffness_n_per_m * (L - self.upper_m), 0.0),
+        )
+        return (spring - self.damping_n_s_per_m * v).sum(axis=-1)
+
+
+def check_tire_on_road(
+    contact: TireContact | None,
+    sensordata: np.ndarray,
+    dt: float,
+    label: str,
+    names,
+    level_n: float,
+    *,
+    first_step: int = 0,
+) -> None:
+    """A tire can only push on the road: where the drive would make the road pull on it (its
+    road force below zero), a real tire leaves the plate and bounces, the test is invalid and
+    the model (whose foam holds on in tension) no longer says what the rig would measure.
+    Raised with the trajectory, the level, the time and the force it fell to."""
+    if contact is None:
+        return
+    force = contact.road_force_n(sensordata)
+    lifted = force < 0.0
+    if lifted.any():
+        b = int(np.flatnonzero(lifted.any(axis=1))[0])
+        step = first_step + int(np.flatnonzero(lifted[b])[0])
+        raise InvalidTestError(
+            f"{label}: the tire leaves the road plate on the {names[b]} at {level_n:g} N, "
+            f"t = {step * dt:.4f} s: the road would have to pull on it ({float(force[b].min()):.1f} N; "
+            f"it carries {contact.static_n:.1f} N at rest); lower the level"
         )

@@ -30,8 +30,10 @@ from .labels import input_weights
 from .readout import (
     Readout,
     SensorNoise,
+    TireContact,
     check_divergence,
     check_shaker,
+    check_tire_on_road,
     check_wire_taut,
     initial_state,
 )
@@ -65,6 +67,9 @@ def _records(
     check_wire_taut(model, sensordata, model.opt.timestep, label, list(names), level_n)
     if input == "shaker":
         check_shaker(model, sensordata, commands, model.opt.timestep, label, list(names), level_n)
+    check_tire_on_road(
+        TireContact.of(model), sensordata, model.opt.timestep, label, list(names), level_n
+    )
     return Readout.of(model, d0, input, outputs), state, sensordata
 
 

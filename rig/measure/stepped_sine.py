@@ -54,8 +54,10 @@ from .quasilinear import friction_loops, line_response
 from .readout import (
     Readout,
     SensorNoise,
+    TireContact,
     check_divergence,
     check_shaker,
+    check_tire_on_road,
     check_wire_taut,
     initial_state,
 )
@@ -218,6 +220,7 @@ class _Plan:
         self.weights = input_weights(model, d0, input)
         self.shaker = input == "shaker"
         self.readout = Readout.of(model, d0, input, outputs)
+        self.tire = TireContact.of(model)
         self.state0 = initial_state(model, d0)
         ss = linearize_at_rest(model, d0)
         self.decay_per_s = self._slowest_decay(ss, label)
@@ -498,6 +501,9 @@ class _Plan:
                     exc.level_n,
                     first_step=first,
                 )
+            check_tire_on_road(
+                self.tire, sensordata, dt, label, [f"{f:g} Hz line"], exc.level_n, first_step=first
+            )
             warmstart = data.qacc_warmstart[None].copy()
             chunk_y, chunk_force = readout.mapped(
                 sensordata[0][:, readout.rows] - self.background(first, last), command

@@ -18,7 +18,7 @@ import numpy as np
 from ..calibration import Calibration
 from .constants import GRAVITY, TABLE4_SPRUNG_KG, TABLE4_UNSPRUNG_KG, WHEEL_CENTRE
 from .options import TIRE_SCALE_OPTIONS
-from .spec_tools import add_spatial, attach, load_spec, numeric, site_pos
+from .spec_tools import add_length_sensors, add_spatial, attach, load_spec, numeric, site_pos
 
 __all__ = [
     "Tire",
@@ -184,6 +184,12 @@ class Tire:
                     damping=0.5 * loss_damping,
                     rgba=(0, 0, 0, 0),
                 )
+        # The radial path's lengths and rates, so a test can watch the road force (a tire the
+        # drive lifts off the road is an invalid test: `rig.measure.readout.check_tire_on_road`).
+        for side in TIRE_SIDES:
+            radial = [f"tire/static_{side}_{i}" for i in range(len(d_i))] + [f"tire/maxwell_{side}"]
+            for name in radial + ([f"tire/loss_{side}"] if loss_damping > 0 else []):
+                add_length_sensors(spec, name)
         # Tread shear at the patch (material points of the spinning wheel).
         for side in TIRE_SIDES:
             ahead = anchor(f"ahead_{side}", patch[f"patch_{side}"] + np.array([L, 0.0, 0.0]))

@@ -80,7 +80,11 @@ DEFAULT_LEVEL_N = 1.0
 #: level; with the bearing's measured friction (`rig.model.bearing.tilt_test_load_n`) the plate
 #: stays in its presliding at a few tenths of a newton, so the seed's hump, which needs it
 #: sliding, says the seed drove harder. 5 N is well inside the load cell's 100 lbf range and the
-#: coil's rating; a wire drive must still stay below the wire's 3 N pretension.
+#: coil's rating; a wire drive must still stay below the wire's 3 N pretension. It is not a level
+#: the ringing tire carries: near its peak the road force swings about 20 N per newton at the hub
+#: (stuck limit), so above about 1 N the drive would lift the tire off the road plate, which a
+#: test now stops on (`rig.measure.readout.check_tire_on_road`); the physical dissipation's level
+#: and fit are to be chosen again with the recalibration (models/README.md, Dissipation).
 STATED_LEVEL_N = 5.0
 #: The dissipation models a study can measure with (`rig.model.options`).
 DISSIPATIONS = CONFIGS["assembled"][1]["dissipation"].choices
