@@ -62,15 +62,20 @@ def test_the_sliding_suspension_alone_reaches_the_level_past_the_coils_jump(buil
 
 
 @pytest.mark.slow
-def test_a_line_that_settles_slowly_is_still_corrected_to_its_level(built):
-    """The physical car at the stated level, long stinger, 40.5 Hz: a slow, lightly damped mode
-    far from the line keeps it from settling within its cap, so it never reached the point where
-    a settled line is corrected and was measured off its level; it is corrected halfway instead."""
+def test_a_line_that_settles_slowly_is_still_corrected_to_its_level(built, monkeypatch):
+    """The physical car, long stinger, 42 Hz, at a level its tire carries: a slow, lightly damped
+    mode far from the line keeps it from settling within its cap, so it never reaches the point
+    where a settled line is corrected. Started 10 % low, it is corrected halfway through instead
+    of being measured off its level."""
+    from rig.measure import stepped_sine as ss
+
+    predicted = ss._Plan._predicted_drive
+    monkeypatch.setattr(ss._Plan, "_predicted_drive", lambda self, *a: 0.9 * predicted(self, *a))
     m = built("assembled", stinger="long", dissipation="physical")
-    exc = SteppedSine(40.5, 40.5, 0.1, STATED_LEVEL_N, at_limit="hold")
+    exc = SteppedSine(42.0, 42.0, 0.1, 0.8, at_limit="hold")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = stepped_sine(m, exc, input="shaker", outputs=["hub:z", "sprung:z"], nthread=1)
     assert not r.converged[0]
     assert np.isfinite(r.drive_history_n[0]).sum() >= 2
-    assert abs(r.force_n[0] / STATED_LEVEL_N - 1) <= exc.force_tolerance
+    assert abs(r.force_n[0] / exc.level_n - 1) <= exc.force_tolerance
