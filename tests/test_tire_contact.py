@@ -31,12 +31,22 @@ def test_the_sensed_road_force_is_the_models_own_at_any_state(built, dissipation
     assert TireContact.of(built("suspension_only", support="stinger")) is None
 
 
-def test_a_drive_that_lifts_the_tire_off_the_road_stops_the_test(built):
-    """The ringing stock tire alone at its 47.3 Hz peak: 5 N at the hub would need the road to
-    pull on the tire; 0.2 N keeps it on the road."""
+def test_a_drive_that_lifts_the_tire_off_the_road_stops_the_test(built, monkeypatch):
+    """The ringing stock tire alone at its 47.3 Hz peak: 5 N at the load cell would need the road
+    to pull on the tire. Refused before the first step, with the level that passes; and, were the
+    prediction skipped, stopped on the line itself. 0.2 N keeps the tire on the road."""
+    from rig.measure import stepped_sine as ss
+
     m = built("tire_only", tire="stock", dissipation="physical")
     line = SteppedSine(47.3, 47.3, 0.1, 5.0)
+    with pytest.raises(
+        InvalidTestError,
+        match=r"tire would leave the road plate on the 47.3 Hz line at 5 N: .* at most (0\.9|1\.0)\d* N",
+    ):
+        stepped_sine(m, line, input="shaker", outputs=["hub:z"])
+    monkeypatch.setattr(ss._Plan, "_check_tire_predicted", lambda self, *a: None)
     with pytest.raises(InvalidTestError, match=r"tire leaves the road plate on the 47.3 Hz line"):
         stepped_sine(m, line, input="shaker", outputs=["hub:z"])
+    monkeypatch.undo()
     gentle = stepped_sine(m, SteppedSine(47.3, 47.3, 0.1, 0.2), input="shaker", outputs=["hub:z"])
     assert gentle.converged.all()

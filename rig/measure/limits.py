@@ -33,6 +33,7 @@ __all__ = [
     "coil_peak_n",
     "check_coil_rating",
     "check_predicted_limits",
+    "round_down",
     "drive_capacity_n",
     "predicted_drive_n",
     "travel_room",
@@ -40,7 +41,7 @@ __all__ = [
 ]
 
 
-def _down(x: float) -> str:
+def round_down(x: float) -> str:
     """``x`` rounded down to 4 significant digits, as text: an advised level that passes."""
     if x <= 0:
         return "0"
@@ -76,7 +77,7 @@ def check_coil_rating(excitation, timestep_s: float, label: str) -> None:
         raise InvalidTestError(
             f"{label}: a coil force {what} of {peak:.0f} N at --level {excitation.level_n:g} N is above the "
             f"VG-100's {SHAKER_FORCE_RATING_N:.0f} N rating; lower the level to at most "
-            f"{_down(excitation.level_n * SHAKER_FORCE_RATING_N / peak)} N"
+            f"{round_down(excitation.level_n * SHAKER_FORCE_RATING_N / peak)} N"
         )
 
 
@@ -187,7 +188,7 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
                 f"{label}: holding {level:g} N at the load cell takes a coil force of {drive[k]:.0f} N on "
                 f"the {excitation.frequency_hz[k]:g} Hz line (predicted by the stuck linearisation), above the "
                 f"VG-100's {SHAKER_FORCE_RATING_N:.0f} N rating; lower the level to at most "
-                f"{_down(level * SHAKER_FORCE_RATING_N / float(drive[k]))} N"
+                f"{round_down(level * SHAKER_FORCE_RATING_N / float(drive[k]))} N"
             )
     f, swing = _swing_per_n(model, excitation)
     if not swing:
@@ -219,7 +220,7 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
             raise InvalidTestError(
                 f"{label}: the shaker's armature would leave its stroke on {where(k)} at --level {level:g} N "
                 f"({1e3 * travel[k]:.1f} mm from its centre, predicted by the stuck linearisation; the VG-100 has "
-                f"+/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm); lower the level to at most {_down(allowed)} N"
+                f"+/-{1e3 * SHAKER_STROKE_PEAK_M:.1f} mm); lower the level to at most {round_down(allowed)} N"
             )
     if "wire" in peak:
         stretch = room["wire"]
@@ -230,5 +231,5 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
                 f"{label}: the wire would go slack on {where(k)} at --level {level:g} N: its tension would swing "
                 f"by {pretension * peak['wire'][k] / stretch:.2f} N about its {pretension:.2f} N pretension "
                 f"(predicted by the stuck linearisation); lower the level to at most "
-                f"{_down(level * stretch / float(peak['wire'][k]))} N"
+                f"{round_down(level * stretch / float(peak['wire'][k]))} N"
             )

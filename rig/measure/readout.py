@@ -352,6 +352,17 @@ class TireContact:
         )
         return (spring - self.damping_n_s_per_m * v).sum(axis=-1)
 
+    def road_force_row(self, C: np.ndarray, settled_sensordata: np.ndarray) -> np.ndarray:
+        """The road force's small-amplitude change per state change, from a linearisation's
+        sensor rows ``C`` (nsensordata, n_state) about the settled sensor readings: the ramps
+        engaged at rest and the Maxwell branch (its dead band closed) count, the slack ramps
+        do not."""
+        L0 = settled_sensordata[self.length_rows]
+        engaged = (L0 < self.lower_m) | (L0 > self.upper_m) | (self.lower_m == self.upper_m)
+        return -(np.where(engaged, self.stiffness_n_per_m, 0.0) @ C[self.length_rows]) - (
+            self.damping_n_s_per_m @ C[self.rate_rows]
+        )
+
 
 def check_tire_on_road(
     contact: TireContact | None,

@@ -48,7 +48,7 @@ from .control import next_drive
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
 from .labels import find, input_weights
-from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n, travel_room
+from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n, round_down, travel_room
 from .linear import linearize_at_rest, transfer
 from .quasilinear import friction_loops, line_response
 from .readout import (
@@ -243,7 +243,19 @@ class _Plan:
         self.travel = (
             self._travel_sensors(d0) if self.controlled and excitation.at_limit == "hold" else []
         )
-        self.starts = self._steady_states(d0, ss, loops) if warm_start else None
+        # each line's steady state at its first drive: the warm start, and the tire's check
+        steady = (
+            [
+                self._line_response(ss, loops, f, g)
+                for f, g in zip(excitation.frequency_hz, self.drive)
+            ]
+            if warm_start or self.tire is not None
+            else None
+        )
+        # the hardware's own limits first: a drive past the coil's rating stops on its first step
+        if self.tire is not None and not (self.shaker and self.drive.max() > SHAKER_FORCE_RATING_N):
+            self._check_tire_predicted(ss, d0, steady, label)
+        self.starts = self._steady_states(d0, steady) if warm_start else None
         #: per output: the peak of the stuck linearisation's FRF, the scale of a line's cycle-to-cycle change
         self.scale = np.abs(self._stuck_frf(ss, self._scale_frequencies(ss))).max(axis=0)
         #: the outputs whose change says when a line has settled (all, unless ``settle_on`` names some)
@@ -349,6 +361,24 @@ class _Plan:
                 cap[k] = HOLD_MARGIN * room
         return cap
 
+    def _check_tire_predicted(self, ss, d0, steady: list[np.ndarray], label: str) -> None:
+        """`InvalidTestError` before the first step if a line's steady state at its first drive
+        (its quasi-linear one: the stuck linearisation with the friction elements at their
+        describing functions) would swing the tire's road force past its static load, so that
+        the road would have to pull on it; the time-domain check still watches every step."""
+        row = self.tire.road_force_row(ss.C, d0.sensordata)
+        f = self.excitation.frequency_hz
+        swing = np.abs(np.array(steady) @ row)
+        k = int(np.argmax(swing))
+        if swing[k] > self.tire.static_n:
+            level = self.excitation.level_n
+            raise InvalidTestError(
+                f"{label}: the tire would leave the road plate on the {f[k]:g} Hz line at {level:g} N: its road "
+                f"force would swing by {swing[k]:.1f} N about the {self.tire.static_n:.1f} N it carries at rest "
+                f"(predicted before the test); lower the level to at most "
+                f"{round_down(level * self.tire.static_n / float(swing[k]))} N"
+            )
+
     def _travel_sensors(self, d0) -> list[tuple[int, float, float, bool]]:
         """Per limited element (`travel_room`): its sensor's address, its settled reading, the
         swing it has room for and whether both directions use that room (the armature's stroke)
@@ -384,8 +414,9 @@ class _Plan:
             drive[k] = g
         return drive
 
-    def _steady_states(self, d0, ss, loops) -> list[np.ndarray]:
-        """Initial states on each line's linear steady state, at the line's first drive.
+    def _steady_states(self, d0, steady: list[np.ndarray]) -> list[np.ndarray]:
+        """Initial states on each line's linear steady state at its first drive (``steady``, each
+        line's complex state amplitude).
 
         For ``u_k = a sin(w k T) = Re(U z^k)`` with ``U = -j a``, the discrete model's
         steady state is ``x_k = Re(X z^k)``, ``X = (z I - A)^-1 B U``; the run starts at
@@ -399,8 +430,8 @@ class _Plan:
         m, nv = self.model, self.model.nv
         work = mujoco.MjData(m)
         states = []
-        for f, drive in zip(self.excitation.frequency_hz, self.drive, strict=True):
-            dx = self._line_response(ss, loops, f, drive).real
+        for x in steady:
+            dx = x.real
             work.qpos[:] = d0.qpos
             mujoco.mj_integratePos(m, work.qpos, dx[:nv], 1.0)
             work.qvel[:] = dx[nv : 2 * nv]
