@@ -5,7 +5,7 @@ runs again a test that stopped on an invalid line."""
 import numpy as np
 import pytest
 
-from rig.errors import InvalidTestError
+from rig.errors import ConfigError, InvalidTestError, StoreError
 from rig.io.store import stored_state
 from rig.measure import stepped_sine as ss
 from rig.study.measure import Bench, Measurement
@@ -49,3 +49,17 @@ def test_a_test_that_failed_runs_afresh_on_resume(built, tmp_path, monkeypatch):
     monkeypatch.setattr(ss._Plan, "run_line", run_line)
     again = _measure(built, tmp_path, resume=True)
     assert np.array_equal(again.H, clean.H)
+
+
+def test_resuming_another_test_names_what_differs(built, tmp_path):
+    _measure(built, tmp_path, resume=False)
+    bench = Bench(Measurement(level_n=0.5), checkpoints=tmp_path / "tests", resume=True)
+    with pytest.raises(StoreError, match=r"level_n.*without --resume"):
+        bench.shaker("tire alone", built("tire_only", tire="stock"), LINES_HZ, ["hub:z"])
+
+
+def test_two_tests_never_share_a_file(built, tmp_path):
+    bench = Bench(Measurement(), checkpoints=tmp_path / "tests")
+    bench.shaker("tire alone", built("tire_only", tire="stock"), LINES_HZ[:1], ["hub:z"])
+    with pytest.raises(ConfigError, match="one file"):
+        bench.shaker("tire_alone", built("tire_only", tire="stock"), LINES_HZ[:1], ["hub:z"])

@@ -3,8 +3,8 @@ tried and the load-cell forces they gave.
 
 A linear line needs one proportional correction (``drive * level / force``). A frictional line
 may not: where the plate or the shock's seal breaks away, the force per drive jumps (the
-suspension alone, physical dissipation: 10 N of coil gives 3.4 N at the load cell on its
-3.6 Hz line, 14 N gives 10.7 N), so the proportional step overshoots by far, out of the stroke.
+sliding suspension alone bouncing on its coil), so the proportional step overshoots by far,
+out of the stroke.
 So, as a shaker controller limits its drive's rate, a correction changes the drive by at most
 `MAX_DRIVE_STEP`; once two drives bracket the level, the next is found between them (the
 log-log secant); and the drive is raised only as far as the travel the line measured says the

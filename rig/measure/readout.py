@@ -309,7 +309,7 @@ class TireContact:
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> TireContact | None:
-        """The model's tire on the road, or None (no tire, or a tire not on the road plate)."""
+        """The model's tire on the road, or None (a model without a tire)."""
         tendons = [
             t
             for t in range(model.ntendon)

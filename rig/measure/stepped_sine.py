@@ -93,6 +93,12 @@ SLOWEST_DECAY_PER_S = 2 * math.pi * 0.01
 #: linearisation's peak (the scale of a line's change) is sought: a fixed grid, so that a test
 #: of a few lines is judged on the same scale as a full one.
 SCALE_GRID_POINTS = 400
+#: A corrected drive within this relative change of the current one is no correction (a held
+#: drive's room, measured, comes back within round-off of the drive itself).
+UNCHANGED_DRIVE = 1e-9
+#: Part of every test's fingerprint: raised whenever a change alters what a line measures (the
+#: controller, the settling), so a checkpoint of the older code is not resumed into a newer test.
+MEASUREMENT_REVISION = "2"
 #: Seconds between checkpoint writes (and at the end).
 CHECKPOINT_EVERY_S = 2.0
 
@@ -565,7 +571,7 @@ class _Plan:
                     a, b = exc.cycle_start(f, dt, end - 1), exc.cycle_start(f, dt, end)
                     room = self._room_scale(travels[0][a:b]) if travel_rows else math.inf
                     corrected, room_held = self._corrected_drive(
-                        drive, window(end - 1, end)[1], k, label, tried, room
+                        drive, window(end - 1, end)[1], k, label, tried, room, settled
                     )
                     if (
                         corrected is None
@@ -634,12 +640,14 @@ class _Plan:
         label: str,
         tried: list[tuple[float, float]],
         room_scale: float = math.inf,
+        settled: bool = True,
     ) -> tuple[float | None, bool]:
         """Under force control, the drive that brings the last cycle's load-cell force (its
-        fundamental) to the level (`rig.measure.control.next_drive` on the drives ``tried``,
-        which it extends), within the line's cap and the room its measured travel leaves
-        (``room_scale``), if it is off by more than the tolerance and can still change, else None;
-        and whether the line is held where its travel has no more room."""
+        fundamental) to the level (`rig.measure.control.next_drive` on the settled drives
+        ``tried``, which a ``settled`` line's extends, and this one), within the line's cap and
+        the room its measured travel leaves (``room_scale``), if it is off by more than the
+        tolerance and would change by more than round-off, else None; and whether the line is held
+        below what it wants by that room."""
         if not self.controlled:
             return None, False
         f_hz = float(self.excitation.frequency_hz[k])
@@ -652,22 +660,27 @@ class _Plan:
                 f"{label}: the load cell reads no force on the {f_hz:g} Hz line: force control cannot hold "
                 f"{level:g} N; check the stinger or wire"
             )
-        tried.append((drive, measured))
-        wanted = next_drive(tried, level, cap_n=float(self.cap[k]))
-        corrected = next_drive(tried, level, cap_n=float(self.cap[k]), room_scale=room_scale)
-        held = corrected < wanted and corrected <= drive
-        return (None if corrected == drive else corrected), held
+        candidates = [*tried, (drive, measured)]
+        if settled:  # a bracket is made of settled forces only: a transient's would mislead it
+            tried.append((drive, measured))
+        wanted = next_drive(candidates, level, cap_n=float(self.cap[k]))
+        corrected = next_drive(candidates, level, cap_n=float(self.cap[k]), room_scale=room_scale)
+        held = corrected < wanted
+        unchanged = abs(corrected / drive - 1.0) <= UNCHANGED_DRIVE  # round-off of a held drive
+        return (None if unchanged else corrected), held
 
 
 def _fingerprint(model, excitation, input, outputs, noise, warm_start, settle_on=None) -> str:
     """Identity of a stepped-sine test, so a checkpoint is only resumed by the same test: the
-    excitation, labels, noise and the whole compiled model (its binary form, so friction,
-    stiffness, masses and options all count)."""
+    measuring code's revision (`MEASUREMENT_REVISION`), the excitation, labels, noise and the
+    whole compiled model (its binary form, so friction, stiffness, masses and options all
+    count)."""
     import hashlib
     import pickle
 
     h = hashlib.sha256()
     parts = [
+        MEASUREMENT_REVISION,
         repr(excitation),
         input,
         repr(list(outputs)),

@@ -31,7 +31,7 @@ import numpy as np
 
 import fbs
 
-from ..errors import ConfigError, DivergenceError, InvalidTestError
+from ..errors import ConfigError, DivergenceError, InvalidTestError, StoreError
 from ..io.store import StoredFRF, provenance, stored_state
 from ..measure.excitation import SteppedSine
 from ..measure.fixture_frf import TRANSLATION_DOFS, overhead_wire_frf, suspension_on_overhead_wire
@@ -81,9 +81,8 @@ DEFAULT_LEVEL_N = 1.0
 #: stays in its presliding at a few tenths of a newton, so the seed's hump, which needs it
 #: sliding, says the seed drove harder. 5 N is well inside the load cell's 100 lbf range and the
 #: coil's rating; a wire drive must still stay below the wire's 3 N pretension. It is not a level
-#: the ringing tire carries: near its peak the road force swings about 20 N per newton at the hub
-#: (stuck limit), so above about 1 N the drive would lift the tire off the road plate, which a
-#: test now stops on (`rig.measure.readout.check_tire_on_road`); the physical dissipation's level
+#: the ringing tire carries: near its peak the drive would lift it off the road plate, which a
+#: test stops on (`rig.measure.readout.check_tire_on_road`), so the physical dissipation's level
 #: and fit are to be chosen again with the recalibration (models/README.md, Dissipation).
 STATED_LEVEL_N = 5.0
 #: The dissipation models a study can measure with (`rig.model.options`).
@@ -220,6 +219,9 @@ class Bench:
     measurement: Measurement
     checkpoints: Path | None = None
     resume: bool = False
+    checkpoint_labels: dict = field(
+        default_factory=dict
+    )  # file -> the test keeping its lines there
     coherence: dict = field(default_factory=dict)  # name -> (n_freq, n_out, n_in)
     unsettled: dict = field(
         default_factory=dict
@@ -429,8 +431,16 @@ class Bench:
             return {}
         self.checkpoints.mkdir(parents=True, exist_ok=True)
         path = self.checkpoints / (re.sub(r"[^A-Za-z0-9_.-]+", "_", label).strip("_") + ".h5")
+        if self.checkpoint_labels.setdefault(path, label) != label:
+            raise ConfigError(
+                f"the tests {self.checkpoint_labels[path]!r} and {label!r} would keep their lines in one file, {path}"
+            )
         resume = self.resume and stored_state(path, label).kind != "failed"
-        return {"checkpoint": path, "resume": resume}
+        about = {
+            "provenance": provenance({"test": label, "measurement": self.measurement.block()}),
+            "command": "the same study with --resume",
+        }
+        return {"checkpoint": path, "resume": resume, "checkpoint_about": about}
 
     @contextlib.contextmanager
     def _tests(self, name: str):
@@ -443,6 +453,12 @@ class Bench:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 yield results
+        except StoreError as err:
+            if self.resume and "another test" in str(err):
+                raise StoreError(
+                    f"{err}. In a study: run it without --resume to measure this test afresh"
+                ) from None
+            raise
         except (InvalidTestError, DivergenceError, KeyboardInterrupt):
             if self.checkpoints is not None:
                 print(
