@@ -79,3 +79,26 @@ def test_a_line_that_settles_slowly_is_still_corrected_to_its_level(built, monke
     assert not r.converged[0]
     assert np.isfinite(r.drive_history_n[0]).sum() >= 2
     assert abs(r.force_n[0] / exc.level_n - 1) <= exc.force_tolerance
+
+
+def test_a_line_trimmed_by_its_measured_travel_is_flagged_held(built):
+    """`_corrected_drive` on a force cycle at half the level: the controller wants twice the
+    drive; measured room for 1.3x gives 1.3x, flagged held; room within round-off of the drive
+    itself is no correction at all (not six corrections of 1e-16), still flagged held; a cycle
+    on the level is no correction and not held."""
+    from rig.measure import stepped_sine as ss
+
+    m = built("tire_only", tire="stock")
+    exc = SteppedSine(20.0, 20.0, 0.1, 1.0, at_limit="hold")
+    plan = ss._Plan(m, exc, "shaker", ["hub:z"], True, "probe")
+    t = np.arange(round(1 / (20.0 * m.opt.timestep))) * m.opt.timestep
+    drive = float(plan.drive[0])
+
+    def cycle(amplitude):
+        return amplitude * np.sin(2 * np.pi * 20.0 * t)
+
+    corrected, held = plan._corrected_drive(drive, cycle(0.5), 0, "probe", [], 1.3)
+    assert corrected == pytest.approx(1.3 * drive) and held
+    corrected, held = plan._corrected_drive(drive, cycle(0.5), 0, "probe", [], 1 + 1e-15)
+    assert corrected is None and held
+    assert plan._corrected_drive(drive, cycle(1.0), 0, "probe", [], 1.3) == (None, False)
