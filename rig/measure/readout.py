@@ -31,6 +31,13 @@ __all__ = [
 ]
 
 
+def _first(failed: np.ndarray, first_step: int) -> tuple[int, int]:
+    """The first trajectory with a failed step in ``failed`` (n_traj, n_step), and that step's
+    index counted from the test's start."""
+    b = int(np.flatnonzero(failed.any(axis=1))[0])
+    return b, first_step + int(np.flatnonzero(failed[b])[0])
+
+
 @dataclass(frozen=True)
 class SensorNoise:
     """Seeded white noise added to the measured force (N RMS) and responses before estimation.
@@ -214,8 +221,7 @@ def check_divergence(
     if start_time_s is not None:
         bad[:, 0] |= state[:, 0, 0] <= start_time_s
     if bad.any():
-        b = int(np.flatnonzero(bad.any(axis=1))[0])
-        step = first_step + int(np.flatnonzero(bad[b])[0])
+        b, step = _first(bad, first_step)
         raise DivergenceError(
             f"{label}: diverged on the {names[b]} at t = {step * dt:.4f} s (step {step})"
         )
@@ -240,8 +246,7 @@ def check_wire_taut(
     length = model.sensor_adr[find(model, mujoco.mjtObj.mjOBJ_SENSOR, "len:wire")]
     slack = sensordata[:, :, length] < model.tendon_lengthspring[t, 1]
     if slack.any():
-        b = int(np.flatnonzero(slack.any(axis=1))[0])
-        step = first_step + int(np.flatnonzero(slack[b])[0])
+        b, step = _first(slack, first_step)
         pretension = model.tendon_stiffness[t] * (
             settled_data(model).ten_length[t] - model.tendon_lengthspring[t, 1]
         )
@@ -272,8 +277,7 @@ def check_shaker(
     command = np.atleast_2d(command)
     over = np.abs(command) > SHAKER_FORCE_RATING_N
     if over.any():
-        b = int(np.flatnonzero(over.any(axis=1))[0])
-        step = first_step + int(np.flatnonzero(over[b])[0])
+        b, step = _first(over, first_step)
         raise InvalidTestError(
             f"{label}: the shaker's coil force reaches {np.abs(command[b]).max():.0f} N on the {names[b]} at "
             f"{level_n:g} N, t = {step * dt:.4f} s, above the VG-100's {SHAKER_FORCE_RATING_N:.0f} N rating; lower the level"
@@ -283,8 +287,7 @@ def check_shaker(
     ]
     out = np.abs(q) > SHAKER_STROKE_PEAK_M
     if out.any():
-        b = int(np.flatnonzero(out.any(axis=1))[0])
-        step = first_step + int(np.flatnonzero(out[b])[0])
+        b, step = _first(out, first_step)
         raise InvalidTestError(
             f"{label}: the shaker's armature leaves its stroke on the {names[b]} at {level_n:g} N, "
             f"t = {step * dt:.4f} s ({1e3 * np.abs(q[b]).max():.1f} mm from its centre, the VG-100 has "
@@ -383,8 +386,7 @@ def check_tire_on_road(
     force = contact.road_force_n(sensordata)
     lifted = force < 0.0
     if lifted.any():
-        b = int(np.flatnonzero(lifted.any(axis=1))[0])
-        step = first_step + int(np.flatnonzero(lifted[b])[0])
+        b, step = _first(lifted, first_step)
         raise InvalidTestError(
             f"{label}: the tire leaves the road plate on the {names[b]} at {level_n:g} N, "
             f"t = {step * dt:.4f} s: the road would have to pull on it ({float(force[b].min()):.1f} N; "
