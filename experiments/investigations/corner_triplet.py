@@ -1,0 +1,340 @@
+"""Which corner compliances could own the seed's 10-20 Hz triplet? A search over the hinge pins'
+give, the steering and the tread, with arms of a real section, stiff rig parts and a stinger
+that is flexible sideways, for three peaks of the measured hub FRF that are the corner's modes
+and stay when the stinger is changed.
+
+`arm_feasibility.py` found that arms of a real section hold their own modes far above 20 Hz,
+and that with the rig's stand-ins (the single bearing's tilt, the bracket's rocking) made as
+stiff as a pillow block and a bolted bulkhead one mode is left in the band, the wheel's steer,
+held mostly by the stinger. The seed (§5.3.1) saw three peaks that stay with another tire, a
+shorter and a plastic stinger and two bearings, and put them down to "flexing and rotating of
+the control arms"; with the tire rolling, "some slight rotation of the wheel hub and an
+accompanying flexing of the control arms". Here, on the stuck limit of the physical dissipation:
+
+1. **The fixed changes** (`variant_edit`, `fixed_parts`): each arm joint at its section's
+   stiffness (`arm_feasibility.section_joint_stiffness`); the tilt and the rocking 100x stiffer
+   than fitted; the steel stingers of 1 mm music wire (`STINGER_DIAMETER_M`: a stinger is meant to
+   be flexible sideways; 12 E I / L^3 at the tip, 1/16 of the 2 mm rod's); the foam's radial
+   springs at the contact patch's radius of gyration across its width (`RADIAL_HALF_SPACING_M`,
+   0.29 x an assumed 70 mm patch, for the 30 mm the twin has); the single bearing's presliding
+   softened (`BEARING_FACTOR`) so the first vertical mode sits near the seed's 9 Hz hump, as a
+   bearing sliding at the test level does (two bearings stick, and keep their stuck limit).
+2. **The freedoms searched** (`BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm float
+   along the pin and give sideways in its bushes (a slide joint each, with a spring: a plastic
+   bush's clearance held by friction in the stuck limit); the steering linkage (tie rod to the
+   servo); the tread's fore-aft and lateral stiffness; the lower arm's twist and bend and the
+   upper arm's in-plane bend, as factors on their sections.
+3. **The criterion**: the hub z accelerance per load-cell force (`rig.measure.linear.measured_frf`)
+   on the short and the long stinger peaks at 13.5, 14.7 and 16.5 Hz, and each peak's mode keeps
+   at least 60 % of its strain energy in the corner (`rig.energy.SIDES`). Nelder-Mead on the
+   log-stiffnesses from a fixed start (deterministic).
+
+It reports the best point's peaks, modes and energy shares on the short, long and plastic
+stingers and with two bearings. Linear; a few minutes per hundred evaluations.
+
+    python experiments/investigations/corner_triplet.py [--out DIR] [--evaluations N]
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+import time
+
+import mujoco
+import numpy as np
+from scipy.optimize import minimize
+
+import rig
+from fbs.peaks import find_peaks
+from rig.energy import mode_energies
+from rig.measure.linear import measured_frf
+from rig.model.arm_sections import section_joint_stiffness
+from rig.model.build import settled_data
+from rig.seed import ARM_PEAKS_HZ
+from rig.sensitivity import stiffened
+from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.report import write_summary
+
+#: The lower and upper pivot axes (corner.xml): pitched 12 degrees (anti-dive).
+PIVOT_AXIS = (0.9781, 0.0, 0.2079)
+#: Each hinge pin's give: (arm body, the pin's middle, the direction), corner frame.
+BUSHES = {
+    "lca_bush_float": ("corner/lca_inner", (0.0, -0.150, 0.045), PIVOT_AXIS),
+    "lca_bush_lateral": ("corner/lca_inner", (0.0, -0.150, 0.045), (0.0, 1.0, 0.0)),
+    "uca_bush_float": ("corner/uca", (0.0, -0.128, 0.1155), PIVOT_AXIS),
+    "uca_bush_lateral": ("corner/uca", (0.0, -0.128, 0.1155), (0.0, 1.0, 0.0)),
+}
+#: A bush's damping as a fraction of its stiffness (s): light, a plastic part's.
+BUSH_DAMPING_S = 1e-5
+
+#: 1 mm steel music wire for both steel stingers (the plastic one stays 4 mm nylon).
+STINGER_DIAMETER_M = 0.001
+STEEL_E_PA = 2e11
+#: The steel stingers' lengths (models/mjcf/fixtures/stinger_*.xml).
+STEEL_STINGER_LENGTH_M = {"short": 0.09, "long": 0.14}
+#: The foam's radial springs, either side of the wheel centre: 0.29 (1 / sqrt 12) x 70 mm.
+RADIAL_HALF_SPACING_M = 0.020
+#: The single stuck bearing's presliding x this: the first vertical mode near 9-10 Hz.
+BEARING_FACTOR = 0.1
+#: The rig's stand-ins x this (a pillow block's ball contacts, a bolted bulkhead).
+RIG_FACTOR = 100.0
+
+#: The searched stiffnesses and their start: bushes (N/m), steering (N/m), factors on the
+#: committed tread and on three arm joints' sections. The start is the best point of an earlier
+#: search of 300 evaluations from bushes of 2.4 / 11 / 3.2 kN/m, a 20 kN/m tie rod, the
+#: committed tread (lateral x 0.32) and the twist x 0.3, so a run refines it.
+SEARCHED = {
+    "lca_bush_float": 646.9,
+    "uca_bush_float": 5677.0,
+    "lca_bush_lateral": 9045.0,
+    "uca_bush_lateral": 4219.0,
+    "tierod_n_per_m": 19350.0,
+    "tread_x_factor": 1.0,
+    "tread_y_factor": 0.3132,
+    "lca_twist_factor": 0.2974,
+    "lca_bend_factor": 1.0,
+    "uca_bend_inplane_factor": 0.9999,
+}
+#: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
+SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
+BAND_HZ = (10.0, 20.0)
+FREQUENCY_HZ = np.arange(8.0, 24.0, 0.05)
+PROMINENCE_DB = 0.3
+CORNER_SHARE = 0.6
+
+
+def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
+    """A rod clamped at both ends, its tip's sideways stiffness: 12 E I / L^3."""
+    second_moment = math.pi * diameter_m**4 / 64
+    return 12 * STEEL_E_PA * second_moment / length_m**3
+
+
+def variant_edit(bushes: dict[str, float], stinger: str):
+    """A `rig.build` spec edit: the hinge pins' give (slide joints with springs), the foam's
+    radial springs at `RADIAL_HALF_SPACING_M` and, for a steel ``stinger``, `STINGER_DIAMETER_M`."""
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        for name, (body, pos, axis) in BUSHES.items():
+            j = spec.body(body).add_joint()
+            j.name = f"corner/{name}"
+            j.type = mujoco.mjtJoint.mjJNT_SLIDE
+            j.pos = list(pos)
+            j.axis = list(axis)
+            j.stiffness = [bushes[name], 0.0, 0.0]
+            j.damping = [bushes[name] * BUSH_DAMPING_S, 0.0, 0.0]
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            y = sign * RADIAL_HALF_SPACING_M
+            for site in (f"tire/axle_{side}", f"tire/node_{side}", f"tire/below_{side}"):
+                s = spec.site(site)
+                if s is not None:
+                    s.pos = [s.pos[0], y, s.pos[2]]
+            joint = spec.joint(f"tire/foam_{side}")
+            if joint is not None:
+                joint.pos = [joint.pos[0], y, joint.pos[2]]
+        if stinger in STEEL_STINGER_LENGTH_M:
+            k = lateral_stiffness_n_per_m(STEEL_STINGER_LENGTH_M[stinger], STINGER_DIAMETER_M)
+            for tendon in ("stinger_x", "stinger_y"):
+                spec.tendon(tendon).stiffness = [k, 0.0, 0.0]
+
+    return edit
+
+
+def fixed_parts(m, d, p: dict[str, float], bearings: int):
+    """Arms at their sections, the rig's stand-ins stiff, the bearing softened, and the
+    searched steering, tread and twist."""
+    for family, k in section_joint_stiffness().items():
+        m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id])
+    for family in ("corner/bracket_pitch",) + (("plate_pitch",) if bearings == 1 else ()):
+        m = stiffened(m, d, family, RIG_FACTOR)
+    if bearings == 1:  # two bearings stick (seed Fig 86): their stuck limit stays
+        m = stiffened(m, d, "bearing friction", BEARING_FACTOR)
+    tierod = m.tendon("corner/tierod").id
+    m = stiffened(m, d, "corner/tierod", p["tierod_n_per_m"] / m.tendon_stiffness[tierod])
+    m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"])
+    m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"])
+    for joint in SCALED_ARM_JOINTS:
+        m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"])
+    return m
+
+
+def variant(p: dict[str, float], *, stinger: str = "short", bearings: int = 1):
+    bushes = {k: p[k] for k in BUSHES}
+    m = rig.build(
+        "assembled",
+        stinger=stinger,
+        bearings=bearings,
+        friction=False,
+        dissipation="physical",
+        spec_edit=variant_edit(bushes, stinger),
+    )
+    d = settled_data(m)
+    return fixed_parts(m, d, p, bearings), d
+
+
+def measure(m, d) -> dict:
+    """The hub z peaks in 10-20 Hz and the modes in 5-30 Hz with their strain shares."""
+    h = measured_frf(m, outputs=["hub:z"], frequency_hz=FREQUENCY_HZ, data=d)
+    peaks = [
+        p.frequency_hz
+        for p in find_peaks(
+            FREQUENCY_HZ,
+            np.abs(h.H[:, 0, 0]),
+            min_prominence_db=PROMINENCE_DB,
+            f_min=BAND_HZ[0],
+            f_max=BAND_HZ[1],
+        )
+    ]
+    modes = []
+    for q in mode_energies(m, d, f_min_hz=5.0, f_max_hz=30.0, driven=True):
+        sides = q.strain_by_side()
+        bush = sum(v for k, v in q.strain_by_element.items() if "_bush_" in k)
+        modes.append(
+            {
+                "frequency_hz": round(q.frequency_hz, 3),
+                "damping_ratio": round(q.damping_ratio, 4),
+                "corner": round(sides["corner"], 3),
+                "rig": round(sides["rig"], 3),
+                "tire": round(sides["tire"], 3),
+                "bushes": round(bush, 3),
+                "arms_without_bushes": round(q.strain("arms") - bush, 3),
+                "largest": {
+                    k.removesuffix(":spring"): round(v, 2)
+                    for k, v in list(q.strain_by_element.items())[:3]
+                },
+            }
+        )
+    return {"peaks_hz": [round(f, 3) for f in peaks], "modes": modes}
+
+
+def mode_at(modes: list[dict], f: float) -> dict | None:
+    """The mode within 5 % of ``f``, nearest (a peak can sit off its mode's frequency where an
+    anti-resonance is close)."""
+    near = min(modes, key=lambda q: abs(math.log(q["frequency_hz"] / f)), default=None)
+    if near is None or abs(math.log(near["frequency_hz"] / f)) > 0.05:
+        return None
+    return near
+
+
+def cost(result: dict) -> float:
+    """Distance of the peaks from the triplet (log, squared), 5 per missing peak, and the
+    shortfall of each matched peak's mode from `CORNER_SHARE` of corner strain."""
+    peaks = result["peaks_hz"]
+    if not peaks:
+        return 15.0
+    best = math.inf
+    for combo in itertools.permutations(peaks, min(3, len(peaks))):
+        c = sum(100 * math.log(p / t) ** 2 for p, t in zip(combo, ARM_PEAKS_HZ))
+        c += 5.0 * (3 - len(combo))
+        for p in combo:
+            q = mode_at(result["modes"], p)
+            c += 10 * max(0.0, CORNER_SHARE - (q["corner"] if q else 0.0)) ** 2
+        best = min(best, c)
+    return best
+
+
+def search(evaluations: int) -> dict:
+    names = list(SEARCHED)
+    trace = []
+
+    def at(z) -> dict[str, float]:
+        return {n: float(v) for n, v in zip(names, np.exp(z))}
+
+    def objective(z) -> float:
+        p = at(z)
+        c = sum(cost(measure(*variant(p, stinger=s))) for s in ("short", "long"))
+        if not trace or c < trace[-1]["cost"]:
+            trace.append({"cost": round(c, 4), "parameters": p})
+            print(f"  {len(trace)}: cost {c:.3f}", flush=True)
+        return c
+
+    z0 = np.log([SEARCHED[n] for n in names])
+    minimize(
+        objective,
+        z0,
+        method="Nelder-Mead",
+        options={"maxfev": evaluations, "xatol": 0.01, "fatol": 1e-4},
+    )
+    return {"best": trace[-1], "improvements": len(trace)}
+
+
+def evaluate(evaluations: int) -> dict:
+    found = search(evaluations)
+    p = found["best"]["parameters"]
+    cases = {
+        "short_stinger": {"stinger": "short"},
+        "long_stinger": {"stinger": "long"},
+        "plastic_stinger": {"stinger": "plastic"},
+        "two_bearings": {"stinger": "short", "bearings": 2},
+    }
+    return {
+        "fixed": {
+            "stinger_diameter_m": STINGER_DIAMETER_M,
+            "stinger_lateral_n_per_m": {
+                kind: round(lateral_stiffness_n_per_m(length, STINGER_DIAMETER_M), 1)
+                for kind, length in STEEL_STINGER_LENGTH_M.items()
+            },
+            "radial_half_spacing_m": RADIAL_HALF_SPACING_M,
+            "bearing_factor": BEARING_FACTOR,
+            "rig_factor": RIG_FACTOR,
+        },
+        "search": found,
+        "cases": {name: measure(*variant(p, **kw)) for name, kw in cases.items()},
+    }
+
+
+def report_rows(summary: dict) -> list[tuple]:
+    rows = [
+        (
+            f"best point (cost {summary['search']['best']['cost']})",
+            "-",
+            ", ".join(f"{k} {v:.4g}" for k, v in summary["search"]["best"]["parameters"].items()),
+            "",
+        )
+    ]
+    for name, case in summary["cases"].items():
+        matched = []
+        for f in case["peaks_hz"]:
+            q = mode_at(case["modes"], f)
+            matched.append(
+                f"{f:.2f} Hz"
+                + (
+                    f" (corner {100 * q['corner']:.0f} %, bushes {100 * q['bushes']:.0f} %)"
+                    if q
+                    else " (no mode)"
+                )
+            )
+        rows.append(
+            (
+                f"{name}: hub z peaks 10-20 Hz",
+                "13.5, 14.7, 16.5 Hz; stay with the stinger and with two bearings",
+                ", ".join(matched) or "none",
+                "; ".join(f"{q['frequency_hz']:.2f} Hz {q['largest']}" for q in case["modes"]),
+            )
+        )
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = study_parser(__doc__, "corner_triplet", df_hz=None)
+    parser.add_argument("--evaluations", type=int, default=80, help="search budget")
+    args = parse_study(parser, argv)
+    t0 = time.perf_counter()
+    summary = evaluate(args.evaluations)
+    summary["wall_s"] = time.perf_counter() - t0
+    write_summary(args.out, summary)
+    return finish_study(
+        args.out,
+        "Which corner compliances could own the 10-20 Hz triplet?",
+        report_rows(summary),
+        notes="Stuck limit of the physical dissipation with the fixed changes of the docstring; "
+        "peaks of the hub z accelerance per load-cell force, modes of what the rig measures "
+        "(`rig.energy.mode_energies`, driven). "
+        "Regenerate: `python experiments/investigations/corner_triplet.py`.",
+        wall_s=summary["wall_s"],
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(run_study(main))

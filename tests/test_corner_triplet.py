@@ -1,0 +1,54 @@
+"""The corner-compliance what-if of `experiments/investigations/corner_triplet.py`: its stinger
+formula gives the stinger files' own numbers, and its spec edit builds the variant it describes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from studies import load_study
+
+import rig
+from rig.model.arm_sections import section_joint_stiffness
+from rig.model.build import settled_data
+
+
+def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
+    """12 E I / L^3 of a 2 mm steel rod is the lateral stiffness the short and long stingers
+    carry (models/mjcf/fixtures/stinger_*.xml), so the 1 mm variant is the same rod thinner."""
+    ct = load_study("investigations/corner_triplet.py")
+    assert ct.lateral_stiffness_n_per_m(0.09, 0.002) == pytest.approx(2585.7, rel=1e-4)
+    assert ct.lateral_stiffness_n_per_m(0.14, 0.002) == pytest.approx(686.9, rel=1e-4)
+    # Stiffness goes as the fourth power of the diameter.
+    assert ct.lateral_stiffness_n_per_m(0.09, 0.001) == pytest.approx(2585.7 / 16, rel=1e-4)
+
+
+@pytest.mark.parametrize("stinger", ["short", "plastic"])
+def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(stinger):
+    """The edited car carries each hinge pin's give as a slide joint with its spring, the foam's
+    radial springs at the stated half spacing, a thin stinger only where the stinger is steel,
+    and the arms at their sections (times the searched factor of those the search scales); it settles at a pose near the unedited car's."""
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    m, d = ct.variant(p, stinger=stinger)
+    for name in ct.BUSHES:
+        j = m.joint(f"corner/{name}")
+        assert int(j.type[0]) == 2  # slide
+        assert j.id >= 0 and m.jnt_stiffness[j.id] == pytest.approx(p[name])
+    for side, sign in (("left", 1), ("right", -1)):
+        assert m.site(f"tire/axle_{side}").pos[1] == pytest.approx(sign * ct.RADIAL_HALF_SPACING_M)
+        assert m.site(f"tire/below_{side}").pos[1] == pytest.approx(sign * ct.RADIAL_HALF_SPACING_M)
+    k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
+    committed = rig.build("assembled", stinger=stinger, friction=False, dissipation="physical")
+    if stinger == "short":
+        assert k_lat == pytest.approx(ct.lateral_stiffness_n_per_m(0.09, ct.STINGER_DIAMETER_M))
+    else:
+        assert k_lat == pytest.approx(committed.tendon_stiffness[committed.tendon("stinger_x").id])
+    for family, k in section_joint_stiffness().items():
+        joint = family.removeprefix("corner/")
+        searched = p[f"{joint}_factor"] if joint in ct.SCALED_ARM_JOINTS else 1.0
+        assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(k * searched)
+    # The hub settles within a millimetre of the committed car's (the bushes carry the static
+    # load through a small give, not a collapse).
+    hub = m.sensor("tire/pos:hub").adr[0]
+    ref = settled_data(committed)
+    assert np.abs(d.sensordata[hub : hub + 3] - ref.sensordata[hub : hub + 3]).max() < 1e-3
