@@ -35,8 +35,12 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
         assert int(j.type[0]) == 2  # slide
         assert j.id >= 0 and m.jnt_stiffness[j.id] == pytest.approx(p[name])
     for side, sign in (("left", 1), ("right", -1)):
-        assert m.site(f"tire/axle_{side}").pos[1] == pytest.approx(sign * ct.RADIAL_HALF_SPACING_M)
-        assert m.site(f"tire/below_{side}").pos[1] == pytest.approx(sign * ct.RADIAL_HALF_SPACING_M)
+        assert m.site(f"tire/axle_{side}").pos[1] == pytest.approx(
+            sign * p["radial_half_spacing_m"]
+        )
+        assert m.site(f"tire/below_{side}").pos[1] == pytest.approx(
+            sign * p["radial_half_spacing_m"]
+        )
     k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
     committed = rig.build("assembled", stinger=stinger, friction=False, dissipation="physical")
     if stinger == "short":
@@ -52,3 +56,16 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
     hub = m.sensor("tire/pos:hub").adr[0]
     ref = settled_data(committed)
     assert np.abs(d.sensordata[hub : hub + 3] - ref.sensordata[hub : hub + 3]).max() < 1e-3
+
+
+def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():
+    """The suspension alone (for the anti-resonance prediction) takes the same corner edits;
+    it has no tire to narrow or tread to scale, and its short stinger is the thin one."""
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    m, _ = ct.variant(p, config="suspension_only", support="stinger")
+    for name in ct.BUSHES:
+        assert m.jnt_stiffness[m.joint(f"corner/{name}").id] == pytest.approx(p[name])
+    assert not any(m.tendon(t).name.startswith("tire/") for t in range(m.ntendon))
+    k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
+    assert k_lat == pytest.approx(ct.lateral_stiffness_n_per_m(0.09, ct.STINGER_DIAMETER_M))

@@ -12,25 +12,27 @@ the control arms"; with the tire rolling, "some slight rotation of the wheel hub
 accompanying flexing of the control arms". Here, on the stuck limit of the physical dissipation:
 
 1. **The fixed changes** (`variant_edit`, `fixed_parts`): each arm joint at its section's
-   stiffness (`arm_feasibility.section_joint_stiffness`); the tilt and the rocking 100x stiffer
-   than fitted; the steel stingers of 1 mm music wire (`STINGER_DIAMETER_M`: a stinger is meant to
-   be flexible sideways; 12 E I / L^3 at the tip, 1/16 of the 2 mm rod's); the foam's radial
-   springs at the contact patch's radius of gyration across its width (`RADIAL_HALF_SPACING_M`,
-   0.29 x an assumed 70 mm patch, for the 30 mm the twin has); the single bearing's presliding
-   softened (`BEARING_FACTOR`) so the first vertical mode sits near the seed's 9 Hz hump, as a
-   bearing sliding at the test level does (two bearings stick, and keep their stuck limit).
+   stiffness (`rig.model.arm_sections`); the tilt and the rocking 100x stiffer than fitted;
+   the steel stingers of 1 mm music wire (`STINGER_DIAMETER_M`: a stinger is meant to be
+   flexible sideways; 12 E I / L^3 at the tip, 1/16 of the 2 mm rod's); the single bearing's
+   presliding softened (`BEARING_FACTOR`) so the first vertical mode sits near the seed's 9 Hz
+   hump, as a bearing sliding at the test level does (two bearings stick, and keep their stuck
+   limit).
 2. **The freedoms searched** (`BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm float
    along the pin and give sideways in its bushes (a slide joint each, with a spring: a plastic
    bush's clearance held by friction in the stuck limit); the steering linkage (tie rod to the
    servo); the tread's fore-aft and lateral stiffness; the lower arm's twist and bend and the
-   upper arm's in-plane bend, as factors on their sections.
+   upper arm's in-plane bend, as factors on their sections; and the foam's radial springs'
+   spacing, at the contact patch's radius of gyration across its width, inside what a 40-90 mm
+   patch gives (`RADIAL_HALF_SPACING_RANGE_M`; the twin has 30 mm either side).
 3. **The criterion**: the hub z accelerance per load-cell force (`rig.measure.linear.measured_frf`)
    on the short and the long stinger peaks at 13.5, 14.7 and 16.5 Hz, and each peak's mode keeps
    at least 60 % of its strain energy in the corner (`rig.energy.SIDES`). Nelder-Mead on the
    log-stiffnesses from a fixed start (deterministic).
 
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
-stingers and with two bearings. Linear; a few minutes per hundred evaluations.
+stingers and with two bearings, and two diagnostics it was not searched for (`predictions`):
+the stiff coil spring's change of the car per band and the suspension alone's anti-resonances. Linear; a few minutes per hundred evaluations.
 
     python experiments/investigations/corner_triplet.py [--out DIR] [--evaluations N]
 """
@@ -52,7 +54,7 @@ from rig.energy import mode_energies
 from rig.measure.linear import measured_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
-from rig.seed import ARM_PEAKS_HZ
+from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
@@ -74,28 +76,33 @@ STINGER_DIAMETER_M = 0.001
 STEEL_E_PA = 2e11
 #: The steel stingers' lengths (models/mjcf/fixtures/stinger_*.xml).
 STEEL_STINGER_LENGTH_M = {"short": 0.09, "long": 0.14}
-#: The foam's radial springs, either side of the wheel centre: 0.29 (1 / sqrt 12) x 70 mm.
-RADIAL_HALF_SPACING_M = 0.020
+#: The foam's radial springs either side of the wheel centre stand for a patch of pressure
+#: across the tread: 1 / sqrt 12 = 0.29 of its width, 12-26 mm for a patch 40-90 mm wide (the
+#: tire is 90 mm wide). Searched inside that range.
+RADIAL_HALF_SPACING_RANGE_M = (0.012, 0.026)
 #: The single stuck bearing's presliding x this: the first vertical mode near 9-10 Hz.
 BEARING_FACTOR = 0.1
 #: The rig's stand-ins x this (a pillow block's ball contacts, a bolted bulkhead).
 RIG_FACTOR = 100.0
 
 #: The searched stiffnesses and their start: bushes (N/m), steering (N/m), factors on the
-#: committed tread and on three arm joints' sections. The start is the best point of an earlier
-#: search of 300 evaluations from bushes of 2.4 / 11 / 3.2 kN/m, a 20 kN/m tie rod, the
-#: committed tread (lateral x 0.32) and the twist x 0.3, so a run refines it.
+#: committed tread and on three arm joints' sections, the radial springs' spacing (m). The start
+#: is the best point of earlier searches (300 evaluations at a 20 mm spacing, from bushes of
+#: 2.4 / 11 / 3.2 kN/m, a 20 kN/m tie rod, the committed tread with its lateral x 0.32 and the
+#: twist x 0.3; then, with the tread's lateral factor and the spacing lowered by hand to where a
+#: third peak appears, 200 more with the spacing searched), so a run refines it.
 SEARCHED = {
-    "lca_bush_float": 646.9,
-    "uca_bush_float": 5677.0,
-    "lca_bush_lateral": 9045.0,
-    "uca_bush_lateral": 4219.0,
-    "tierod_n_per_m": 19350.0,
+    "lca_bush_float": 823.9,
+    "uca_bush_float": 7217.0,
+    "lca_bush_lateral": 18820.0,
+    "uca_bush_lateral": 1319.0,
+    "tierod_n_per_m": 8364.0,
     "tread_x_factor": 1.0,
-    "tread_y_factor": 0.3132,
-    "lca_twist_factor": 0.2974,
-    "lca_bend_factor": 1.0,
+    "tread_y_factor": 0.1432,
+    "lca_twist_factor": 0.2803,
+    "lca_bend_factor": 0.9998,
     "uca_bend_inplane_factor": 0.9999,
+    "radial_half_spacing_m": 0.01213,
 }
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
@@ -111,9 +118,10 @@ def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
     return 12 * STEEL_E_PA * second_moment / length_m**3
 
 
-def variant_edit(bushes: dict[str, float], stinger: str):
+def variant_edit(bushes: dict[str, float], stinger: str, radial_half_spacing_m: float):
     """A `rig.build` spec edit: the hinge pins' give (slide joints with springs), the foam's
-    radial springs at `RADIAL_HALF_SPACING_M` and, for a steel ``stinger``, `STINGER_DIAMETER_M`."""
+    radial springs ``radial_half_spacing_m`` either side of the wheel centre and, for a steel
+    ``stinger``, `STINGER_DIAMETER_M`."""
 
     def edit(spec: mujoco.MjSpec) -> None:
         for name, (body, pos, axis) in BUSHES.items():
@@ -125,7 +133,7 @@ def variant_edit(bushes: dict[str, float], stinger: str):
             j.stiffness = [bushes[name], 0.0, 0.0]
             j.damping = [bushes[name] * BUSH_DAMPING_S, 0.0, 0.0]
         for side, sign in (("left", 1.0), ("right", -1.0)):
-            y = sign * RADIAL_HALF_SPACING_M
+            y = sign * radial_half_spacing_m
             for site in (f"tire/axle_{side}", f"tire/node_{side}", f"tire/below_{side}"):
                 s = spec.site(site)
                 if s is not None:
@@ -152,22 +160,32 @@ def fixed_parts(m, d, p: dict[str, float], bearings: int):
         m = stiffened(m, d, "bearing friction", BEARING_FACTOR)
     tierod = m.tendon("corner/tierod").id
     m = stiffened(m, d, "corner/tierod", p["tierod_n_per_m"] / m.tendon_stiffness[tierod])
-    m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"])
-    m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"])
+    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "tire/tread_y") >= 0:
+        m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"])
+        m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"])
     for joint in SCALED_ARM_JOINTS:
         m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"])
     return m
 
 
-def variant(p: dict[str, float], *, stinger: str = "short", bearings: int = 1):
+def variant(
+    p: dict[str, float],
+    *,
+    config: str = "assembled",
+    stinger: str = "short",
+    bearings: int = 1,
+    **options,
+):
+    """The variant at ``p`` (`SEARCHED`'s keys) of ``config``, stuck, and its rest state."""
     bushes = {k: p[k] for k in BUSHES}
     m = rig.build(
-        "assembled",
+        config,
         stinger=stinger,
         bearings=bearings,
         friction=False,
         dissipation="physical",
-        spec_edit=variant_edit(bushes, stinger),
+        spec_edit=variant_edit(bushes, stinger, p["radial_half_spacing_m"]),
+        **options,
     )
     d = settled_data(m)
     return fixed_parts(m, d, p, bearings), d
@@ -208,6 +226,39 @@ def measure(m, d) -> dict:
     return {"peaks_hz": [round(f, 3) for f in peaks], "modes": modes}
 
 
+#: The predictions' frequency axis and bands (rig_validation's).
+PREDICTION_HZ = np.arange(5.0, 60.0 + 1e-9, 0.05)
+SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
+
+
+def hub_accelerance(m, d) -> np.ndarray:
+    h = measured_frf(m, outputs=["hub:z"], frequency_hz=PREDICTION_HZ, data=d)
+    return np.abs(h.H[:, 0, 0])
+
+
+def predictions(p: dict[str, float]) -> dict:
+    """Two of the seed's diagnostics, not searched for: the stiff coil spring's change of the
+    car's hub FRF per band (seed Figs 99-102: only in 10-20 Hz) and the suspension alone's
+    anti-resonances in 10-20 Hz against the car's peaks (Fig 103), short stinger."""
+    car = hub_accelerance(*variant(p))
+    stiff = hub_accelerance(*variant(p, spring_rate_n_per_m=STIFF_SPRING_N_PER_M))
+    change = np.abs(20 * np.log10(stiff / car))
+    bands = {
+        name: round(float(change[(PREDICTION_HZ >= lo) & (PREDICTION_HZ <= hi)].max()), 3)
+        for name, (lo, hi) in SPRING_BANDS_HZ.items()
+    }
+    alone = hub_accelerance(*variant(p, config="suspension_only", support="stinger"))
+    anti = find_peaks(PREDICTION_HZ, 1.0 / alone, f_min=BAND_HZ[0], f_max=BAND_HZ[1])
+    peaks = find_peaks(
+        PREDICTION_HZ, car, min_prominence_db=PROMINENCE_DB, f_min=BAND_HZ[0], f_max=BAND_HZ[1]
+    )
+    return {
+        "stiff_spring_max_db_change": bands,
+        "suspension_alone_antiresonances_10_20_hz": [round(a.frequency_hz, 3) for a in anti],
+        "car_peaks_10_20_hz": [round(a.frequency_hz, 3) for a in peaks],
+    }
+
+
 def mode_at(modes: list[dict], f: float) -> dict | None:
     """The mode within 5 % of ``f``, nearest (a peak can sit off its mode's frequency where an
     anti-resonance is close)."""
@@ -243,6 +294,9 @@ def search(evaluations: int) -> dict:
 
     def objective(z) -> float:
         p = at(z)
+        lo, hi = RADIAL_HALF_SPACING_RANGE_M
+        if not lo <= p["radial_half_spacing_m"] <= hi:
+            return 1e3  # outside what a patch of this tire could be
         c = sum(cost(measure(*variant(p, stinger=s))) for s in ("short", "long"))
         if not trace or c < trace[-1]["cost"]:
             trace.append({"cost": round(c, 4), "parameters": p})
@@ -275,12 +329,12 @@ def evaluate(evaluations: int) -> dict:
                 kind: round(lateral_stiffness_n_per_m(length, STINGER_DIAMETER_M), 1)
                 for kind, length in STEEL_STINGER_LENGTH_M.items()
             },
-            "radial_half_spacing_m": RADIAL_HALF_SPACING_M,
             "bearing_factor": BEARING_FACTOR,
             "rig_factor": RIG_FACTOR,
         },
         "search": found,
         "cases": {name: measure(*variant(p, **kw)) for name, kw in cases.items()},
+        "predictions": predictions(p),
     }
 
 
@@ -313,6 +367,27 @@ def report_rows(summary: dict) -> list[tuple]:
                 "; ".join(f"{q['frequency_hz']:.2f} Hz {q['largest']}" for q in case["modes"]),
             )
         )
+    pred = summary["predictions"]
+    change = pred["stiff_spring_max_db_change"]
+    rows.append(
+        (
+            "stiff spring (1538 N/m): largest change of the car's hub FRF, 5-10 / 10-20 / 20-60 Hz",
+            "only in 10-20 Hz (Figs 99-102)",
+            f"{change['5_10_hz']:.2f} / {change['10_20_hz']:.2f} / {change['20_60_hz']:.2f} dB",
+            "predicted (not searched)",
+        )
+    )
+    rows.append(
+        (
+            "suspension alone's anti-resonances 10-20 Hz",
+            "at the car's peaks (Fig 103)",
+            ", ".join(f"{a:.2f}" for a in pred["suspension_alone_antiresonances_10_20_hz"])
+            or "none",
+            "car peaks "
+            + ", ".join(f"{a:.2f}" for a in pred["car_peaks_10_20_hz"])
+            + " Hz; predicted (not searched)",
+        )
+    )
     return rows
 
 
