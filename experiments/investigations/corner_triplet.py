@@ -31,8 +31,9 @@ accompanying flexing of the control arms". Here, on the stuck limit of the physi
    log-stiffnesses from a fixed start (deterministic).
 
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
-stingers and with two bearings, and two diagnostics it was not searched for (`predictions`):
-the stiff coil spring's change of the car per band and the suspension alone's anti-resonances. Linear; a few minutes per hundred evaluations.
+stingers and with two bearings, and the diagnostics it was not searched for (`predictions`):
+the stiff coil spring's change of the car per band, the suspension alone's anti-resonances and
+the arm phase tests. Linear; a few minutes per hundred evaluations.
 
     python experiments/investigations/corner_triplet.py [--out DIR] [--evaluations N]
 """
@@ -56,6 +57,7 @@ from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
 from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
+from rig.study.analysis import ARM_POINTS, PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
 
@@ -237,10 +239,18 @@ def hub_accelerance(m, d) -> np.ndarray:
 
 
 def predictions(p: dict[str, float]) -> dict:
-    """Two of the seed's diagnostics, not searched for: the stiff coil spring's change of the
-    car's hub FRF per band (seed Figs 99-102: only in 10-20 Hz) and the suspension alone's
-    anti-resonances in 10-20 Hz against the car's peaks (Fig 103), short stinger."""
-    car = hub_accelerance(*variant(p))
+    """The seed's diagnostics, not searched for: the stiff coil spring's change of the car's hub
+    FRF per band (seed Figs 99-102: only in 10-20 Hz), the suspension alone's anti-resonances in
+    10-20 Hz against the car's peaks (Fig 103) and the arm phase tests (Figs 88-92,
+    `rig.study.analysis.PHASE_PAIRS`), short stinger."""
+    m, d = variant(p)
+    car = hub_accelerance(m, d)
+    arms = measured_frf(
+        m,
+        outputs=[f"{a}:{axis}" for a in ARM_POINTS for axis in "xz"],
+        frequency_hz=PREDICTION_HZ,
+        data=d,
+    )
     stiff = hub_accelerance(*variant(p, spring_rate_n_per_m=STIFF_SPRING_N_PER_M))
     change = np.abs(20 * np.log10(stiff / car))
     bands = {
@@ -256,6 +266,10 @@ def predictions(p: dict[str, float]) -> dict:
         "stiff_spring_max_db_change": bands,
         "suspension_alone_antiresonances_10_20_hz": [round(a.frequency_hz, 3) for a in anti],
         "car_peaks_10_20_hz": [round(a.frequency_hz, 3) for a in peaks],
+        "arm_phase": {
+            key: {k: round(v, 3) for k, v in q.items()}
+            for key, q in phase_summary(arms, PREDICTION_HZ).items()
+        },
     }
 
 
@@ -388,6 +402,17 @@ def report_rows(summary: dict) -> list[tuple]:
             + " Hz; predicted (not searched)",
         )
     )
+    for key, q in pred["arm_phase"].items():
+        a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
+        rows.append(
+            (
+                f"arm phase: {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)",
+                seed,
+                f"{q['median_deg']:.0f}",
+                f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on "
+                f"{100 * q['share_out_of_phase']:.0f} %; predicted (not searched)",
+            )
+        )
     return rows
 
 
