@@ -25,8 +25,9 @@ def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
 @pytest.mark.parametrize("stinger", ["short", "plastic"])
 def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(stinger):
     """The edited car carries each hinge pin's give as a slide joint with its spring, the foam's
-    radial springs at the stated half spacing, a thin stinger only where the stinger is steel,
-    and the arms at their sections (times the searched factor of those the search scales); it settles at a pose near the unedited car's."""
+    radial springs at the searched half spacing, a thin stinger only where the stinger is steel,
+    and the arms at their sections (times the factor of those the search scales); it settles at
+    a pose near the unedited car's."""
     ct = load_study("investigations/corner_triplet.py")
     p = dict(ct.SEARCHED)
     m, d = ct.variant(p, stinger=stinger)
@@ -69,3 +70,15 @@ def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():
     assert not any(m.tendon(t).name.startswith("tire/") for t in range(m.ntendon))
     k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
     assert k_lat == pytest.approx(ct.lateral_stiffness_n_per_m(0.09, ct.STINGER_DIAMETER_M))
+
+
+def test_at_a_level_the_variants_friction_still_acts():
+    """The variant's stiffened elements keep the physical dissipation's friction working: the
+    quasi-linear hub peaks at 0.2 N and at 2 N differ (the bearing slides more at 2 N), on every
+    stinger and level the check reports."""
+    ct = load_study("investigations/corner_triplet.py")
+    peaks = ct.at_levels(dict(ct.SEARCHED))
+    assert set(peaks) == {f"{s}_{lv:g}_n" for s in ("short", "long") for lv in ct.LEVELS_N}
+    for stinger in ("short", "long"):
+        low, high = peaks[f"{stinger}_0.2_n"], peaks[f"{stinger}_2_n"]
+        assert low and high and low != high

@@ -33,7 +33,9 @@ accompanying flexing of the control arms". Here, on the stuck limit of the physi
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
 stingers and with two bearings, and the diagnostics it was not searched for (`predictions`):
 the stiff coil spring's change of the car per band, the suspension alone's anti-resonances and
-the arm phase tests. Linear; a few minutes per hundred evaluations.
+the arm phase tests; and the hub peaks a stepped sine would measure at three levels
+(`hub_peaks_at_level_5_25_hz`, quasi-linear, the bearing's friction doing the softening).
+Linear; a few minutes per hundred evaluations.
 
     python experiments/investigations/corner_triplet.py [--out DIR] [--evaluations N]
 """
@@ -53,6 +55,7 @@ import rig
 from fbs.peaks import find_peaks
 from rig.energy import mode_energies
 from rig.measure.linear import measured_frf
+from rig.measure.quasilinear import quasilinear_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
 from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
@@ -151,14 +154,15 @@ def variant_edit(bushes: dict[str, float], stinger: str, radial_half_spacing_m: 
     return edit
 
 
-def fixed_parts(m, d, p: dict[str, float], bearings: int):
-    """Arms at their sections, the rig's stand-ins stiff, the bearing softened, and the
-    searched steering, tread and twist."""
+def fixed_parts(m, d, p: dict[str, float], bearings: int, soften_bearing: bool = True):
+    """Arms at their sections, the rig's stand-ins stiff, the bearing softened (unless
+    ``soften_bearing`` is false: at a level its friction does that), and the searched steering,
+    tread and arm joints."""
     for family, k in section_joint_stiffness().items():
         m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id])
     for family in ("corner/bracket_pitch",) + (("plate_pitch",) if bearings == 1 else ()):
         m = stiffened(m, d, family, RIG_FACTOR)
-    if bearings == 1:  # two bearings stick (seed Fig 86): their stuck limit stays
+    if bearings == 1 and soften_bearing:  # two bearings stick (Fig 86): their stuck limit stays
         m = stiffened(m, d, "bearing friction", BEARING_FACTOR)
     tierod = m.tendon("corner/tierod").id
     m = stiffened(m, d, "corner/tierod", p["tierod_n_per_m"] / m.tendon_stiffness[tierod])
@@ -176,6 +180,7 @@ def variant(
     config: str = "assembled",
     stinger: str = "short",
     bearings: int = 1,
+    soften_bearing: bool = True,
     **options,
 ):
     """The variant at ``p`` (`SEARCHED`'s keys) of ``config``, stuck, and its rest state."""
@@ -190,7 +195,7 @@ def variant(
         **options,
     )
     d = settled_data(m)
-    return fixed_parts(m, d, p, bearings), d
+    return fixed_parts(m, d, p, bearings, soften_bearing), d
 
 
 def measure(m, d) -> dict:
@@ -273,6 +278,26 @@ def predictions(p: dict[str, float]) -> dict:
     }
 
 
+#: Coil drive levels (N) of the quasi-linear check at level, on lines 0.05 Hz apart (the
+#: studies' default).
+LEVELS_N = (0.2, 0.8, 2.0)
+LEVEL_HZ = np.arange(5.0, 25.0, 0.05)
+
+
+def at_levels(p: dict[str, float]) -> dict:
+    """The hub z peaks in 5-25 Hz that a stepped sine at each of `LEVELS_N` would measure, by the
+    quasi-linear twin (`rig.measure.quasilinear`: each friction element at its describing
+    function), with the bearing not softened: the friction softens it, at its level."""
+    out = {}
+    for stinger in ("short", "long"):
+        m, d = variant(p, stinger=stinger, soften_bearing=False)
+        for level in LEVELS_N:
+            q = quasilinear_frf(m, level_n=level, frequency_hz=LEVEL_HZ, outputs=["hub:z"], data=d)
+            peaks = find_peaks(LEVEL_HZ, np.abs(q.frf.H[:, 0, 0]), min_prominence_db=PROMINENCE_DB)
+            out[f"{stinger}_{level:g}_n"] = [round(x.frequency_hz, 3) for x in peaks]
+    return out
+
+
 def mode_at(modes: list[dict], f: float) -> dict | None:
     """The mode within 5 % of ``f``, nearest (a peak can sit off its mode's frequency where an
     anti-resonance is close)."""
@@ -349,6 +374,7 @@ def evaluate(evaluations: int) -> dict:
         "search": found,
         "cases": {name: measure(*variant(p, **kw)) for name, kw in cases.items()},
         "predictions": predictions(p),
+        "hub_peaks_at_level_5_25_hz": at_levels(p),
     }
 
 
@@ -411,6 +437,16 @@ def report_rows(summary: dict) -> list[tuple]:
                 f"{q['median_deg']:.0f}",
                 f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on "
                 f"{100 * q['share_out_of_phase']:.0f} %; predicted (not searched)",
+            )
+        )
+    for key, peaks in summary["hub_peaks_at_level_5_25_hz"].items():
+        stinger, level, _ = key.split("_")
+        rows.append(
+            (
+                f"hub z peaks 5-25 Hz at {level} N coil drive, {stinger} stinger (quasi-linear)",
+                "first hump ~9 Hz; 13.5, 14.7, 16.5 Hz",
+                ", ".join(f"{x:.2f}" for x in peaks) or "none",
+                "the bearing's friction at its level, not softened",
             )
         )
     return rows
