@@ -8,18 +8,22 @@ import pytest
 from studies import load_study
 
 import rig
+from fbs.peaks import find_peaks
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
 
 
 def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
-    """12 E I / L^3 of a 2 mm steel rod is the lateral stiffness the short and long stingers
-    carry (models/mjcf/fixtures/stinger_*.xml), so the 1 mm variant is the same rod thinner."""
+    """12 E I / L^3 of a 2 mm steel rod is the lateral stiffness the committed short and long
+    stingers carry, so the 1 mm variant is the same rod thinner."""
     ct = load_study("investigations/corner_triplet.py")
-    assert ct.lateral_stiffness_n_per_m(0.09, 0.002) == pytest.approx(2585.7, rel=1e-4)
-    assert ct.lateral_stiffness_n_per_m(0.14, 0.002) == pytest.approx(686.9, rel=1e-4)
-    # Stiffness goes as the fourth power of the diameter.
-    assert ct.lateral_stiffness_n_per_m(0.09, 0.001) == pytest.approx(2585.7 / 16, rel=1e-4)
+    for stinger, length in ct.STEEL_STINGER_LENGTH_M.items():
+        m = rig.build("assembled", stinger=stinger, friction=False)
+        committed = m.tendon_stiffness[m.tendon("stinger_x").id]
+        assert ct.lateral_stiffness_n_per_m(length, 0.002) == pytest.approx(committed, rel=1e-4)
+        # Stiffness goes as the fourth power of the diameter.
+        thin = ct.lateral_stiffness_n_per_m(length, 0.001)
+        assert thin == pytest.approx(committed / 16, rel=1e-4)
 
 
 @pytest.mark.parametrize("stinger", ["short", "plastic"])
@@ -73,12 +77,15 @@ def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():
 
 
 def test_at_a_level_the_variants_friction_still_acts():
-    """The variant's stiffened elements keep the physical dissipation's friction working: the
-    quasi-linear hub peaks at 0.2 N and at 2 N differ (the bearing slides more at 2 N), on every
-    stinger and level the check reports."""
+    """The variant's stiffened elements keep the physical dissipation's friction exact: at a
+    vanishing level the quasi-linear twin measures the stuck variant's own peaks (the bearing
+    not softened), and at 2 N, the bearing sliding, other peaks."""
     ct = load_study("investigations/corner_triplet.py")
-    peaks = ct.at_levels(dict(ct.SEARCHED))
-    assert set(peaks) == {f"{s}_{lv:g}_n" for s in ("short", "long") for lv in ct.LEVELS_N}
-    for stinger in ("short", "long"):
-        low, high = peaks[f"{stinger}_0.2_n"], peaks[f"{stinger}_2_n"]
-        assert low and high and low != high
+    p = dict(ct.SEARCHED)
+    peaks = ct.at_levels(p, levels_n=(1e-4, 2.0), stingers=("short",))
+    m, d = ct.variant(p, soften_bearing=False)
+    h = ct.measured_frf(m, outputs=["hub:z"], frequency_hz=ct.LEVEL_HZ, data=d).H[:, 0, 0]
+    stuck = find_peaks(ct.LEVEL_HZ, np.abs(h), min_prominence_db=ct.PROMINENCE_DB)
+    # at_levels rounds to the millihertz.
+    assert peaks["short_0.0001_n"] == pytest.approx([x.frequency_hz for x in stuck], abs=5e-4)
+    assert peaks["short_2_n"] != peaks["short_0.0001_n"]

@@ -19,8 +19,9 @@ accompanying flexing of the control arms". Here, on the stuck limit of the physi
    hump, as a bearing sliding at the test level does (two bearings stick, and keep their stuck
    limit).
 2. **The freedoms searched** (`BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm float
-   along the pin and give sideways in its bushes (a slide joint each, with a spring: a plastic
-   bush's clearance held by friction in the stuck limit); the steering linkage (tie rod to the
+   along the pin and give sideways in its bushes (a slide joint each, with a linear spring: an
+   effective stiffness whose origin, a pin's clearance, the bush's contact or the bulkhead's
+   lugs, is not modelled; it stays the same at every level); the steering linkage (tie rod to the
    servo); the tread's fore-aft and lateral stiffness; the lower arm's twist and bend and the
    upper arm's in-plane bend, as factors on their sections; and the foam's radial springs'
    spacing, at the contact patch's radius of gyration across its width, inside what a 40-90 mm
@@ -54,11 +55,12 @@ from scipy.optimize import minimize
 import rig
 from fbs.peaks import find_peaks
 from rig.energy import mode_energies
+from rig.errors import ModelDataError
 from rig.measure.linear import measured_frf
 from rig.measure.quasilinear import quasilinear_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
-from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
+from rig.seed import ARM_PEAKS_HZ, FIRST_VERTICAL_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
 from rig.study.analysis import ARM_POINTS, PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
@@ -82,20 +84,21 @@ STEEL_E_PA = 2e11
 #: The steel stingers' lengths (models/mjcf/fixtures/stinger_*.xml).
 STEEL_STINGER_LENGTH_M = {"short": 0.09, "long": 0.14}
 #: The foam's radial springs either side of the wheel centre stand for a patch of pressure
-#: across the tread: 1 / sqrt 12 = 0.29 of its width, 12-26 mm for a patch 40-90 mm wide (the
-#: tire is 90 mm wide). Searched inside that range.
+#: across the tread: for a uniform pressure, two springs at 1 / sqrt 12 = 0.29 of its width give
+#: its roll stiffness, 11.5-26 mm for a patch 40-90 mm wide (the tire is 90 mm wide; the foam's
+#: spread across the rim is left out). Searched inside that range, its lower end rounded up.
 RADIAL_HALF_SPACING_RANGE_M = (0.012, 0.026)
-#: The single stuck bearing's presliding x this: the first vertical mode near 9-10 Hz.
+#: The single stuck bearing's presliding x this, so that its first vertical mode comes near the
+#: seed's 9 Hz hump, as the bearing sliding at a test level puts it.
 BEARING_FACTOR = 0.1
 #: The rig's stand-ins x this (a pillow block's ball contacts, a bolted bulkhead).
 RIG_FACTOR = 100.0
+#: The search's first simplex: each log-parameter stepped by this (about 22 %).
+SIMPLEX_LOG_STEP = 0.2
 
 #: The searched stiffnesses and their start: bushes (N/m), steering (N/m), factors on the
 #: committed tread and on three arm joints' sections, the radial springs' spacing (m). The start
-#: is the best point of earlier searches (300 evaluations at a 20 mm spacing, from bushes of
-#: 2.4 / 11 / 3.2 kN/m, a 20 kN/m tie rod, the committed tread with its lateral x 0.32 and the
-#: twist x 0.3; then, with the tread's lateral factor and the spacing lowered by hand to where a
-#: third peak appears, 200 more with the spacing searched), so a run refines it.
+#: is the best point of earlier searches, so a run refines it.
 SEARCHED = {
     "lca_bush_float": 823.9,
     "uca_bush_float": 7217.0,
@@ -112,21 +115,27 @@ SEARCHED = {
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
 BAND_HZ = (10.0, 20.0)
+TRIPLET = ", ".join(f"{f:g}" for f in ARM_PEAKS_HZ)
 FREQUENCY_HZ = np.arange(8.0, 24.0, 0.05)
 PROMINENCE_DB = 0.3
 CORNER_SHARE = 0.6
 
 
 def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
-    """A rod clamped at both ends, its tip's sideways stiffness: 12 E I / L^3."""
+    """A rod clamped at the load cell whose tip slides sideways without turning: 12 E I / L^3
+    (the stinger files' formula; the moment the rod puts on the hub is left out, as there)."""
     second_moment = math.pi * diameter_m**4 / 64
     return 12 * STEEL_E_PA * second_moment / length_m**3
 
 
-def variant_edit(bushes: dict[str, float], stinger: str, radial_half_spacing_m: float):
+def variant_edit(
+    bushes: dict[str, float], stinger: str, radial_half_spacing_m: float, has_tire: bool
+):
     """A `rig.build` spec edit: the hinge pins' give (slide joints with springs), the foam's
-    radial springs ``radial_half_spacing_m`` either side of the wheel centre and, for a steel
-    ``stinger``, `STINGER_DIAMETER_M`."""
+    radial springs ``radial_half_spacing_m`` either side of the wheel centre (``has_tire``: a
+    configuration without the tire has none to move) and, for a steel ``stinger``,
+    `STINGER_DIAMETER_M` (its damping scaled with its stiffness, its mass kept: the file's mass
+    stands for the rod's fittings too)."""
 
     def edit(spec: mujoco.MjSpec) -> None:
         for name, (body, pos, axis) in BUSHES.items():
@@ -139,19 +148,29 @@ def variant_edit(bushes: dict[str, float], stinger: str, radial_half_spacing_m: 
             j.damping = [bushes[name] * BUSH_DAMPING_S, 0.0, 0.0]
         for side, sign in (("left", 1.0), ("right", -1.0)):
             y = sign * radial_half_spacing_m
-            for site in (f"tire/axle_{side}", f"tire/node_{side}", f"tire/below_{side}"):
-                s = spec.site(site)
-                if s is not None:
-                    s.pos = [s.pos[0], y, s.pos[2]]
-            joint = spec.joint(f"tire/foam_{side}")
-            if joint is not None:
-                joint.pos = [joint.pos[0], y, joint.pos[2]]
+            if not has_tire:
+                continue
+            for name in (f"tire/axle_{side}", f"tire/node_{side}", f"tire/below_{side}"):
+                site = _named(spec.site(name), name)
+                site.pos = [site.pos[0], y, site.pos[2]]
+            joint = _named(spec.joint(f"tire/foam_{side}"), f"tire/foam_{side}")
+            joint.pos = [joint.pos[0], y, joint.pos[2]]
         if stinger in STEEL_STINGER_LENGTH_M:
             k = lateral_stiffness_n_per_m(STEEL_STINGER_LENGTH_M[stinger], STINGER_DIAMETER_M)
-            for tendon in ("stinger_x", "stinger_y"):
-                spec.tendon(tendon).stiffness = [k, 0.0, 0.0]
+            for name in ("stinger_x", "stinger_y"):
+                tendon = _named(spec.tendon(name), name)
+                loss_s = tendon.damping[0] / tendon.stiffness[0]
+                tendon.stiffness = [k, 0.0, 0.0]
+                tendon.damping = [k * loss_s, 0.0, 0.0]
 
     return edit
+
+
+def _named(element, name: str):
+    """``element``, or a `ModelDataError` naming what the edit expected and did not find."""
+    if element is None:
+        raise ModelDataError(f"corner_triplet's edit expects {name!r} in the composed model")
+    return element
 
 
 def fixed_parts(m, d, p: dict[str, float], bearings: int, soften_bearing: bool = True):
@@ -191,7 +210,12 @@ def variant(
         bearings=bearings,
         friction=False,
         dissipation="physical",
-        spec_edit=variant_edit(bushes, stinger, p["radial_half_spacing_m"]),
+        spec_edit=variant_edit(
+            bushes,
+            stinger,
+            p["radial_half_spacing_m"],
+            has_tire=config in ("assembled", "tire_only"),
+        ),
         **options,
     )
     d = settled_data(m)
@@ -284,14 +308,16 @@ LEVELS_N = (0.2, 0.8, 2.0)
 LEVEL_HZ = np.arange(5.0, 25.0, 0.05)
 
 
-def at_levels(p: dict[str, float]) -> dict:
-    """The hub z peaks in 5-25 Hz that a stepped sine at each of `LEVELS_N` would measure, by the
-    quasi-linear twin (`rig.measure.quasilinear`: each friction element at its describing
+def at_levels(
+    p: dict[str, float], levels_n=LEVELS_N, stingers=("short", "long")
+) -> dict[str, list[float]]:
+    """The hub z peaks in 5-25 Hz that a stepped sine at each of ``levels_n`` would measure, by
+    the quasi-linear twin (`rig.measure.quasilinear`: each friction element at its describing
     function), with the bearing not softened: the friction softens it, at its level."""
     out = {}
-    for stinger in ("short", "long"):
+    for stinger in stingers:
         m, d = variant(p, stinger=stinger, soften_bearing=False)
-        for level in LEVELS_N:
+        for level in levels_n:
             q = quasilinear_frf(m, level_n=level, frequency_hz=LEVEL_HZ, outputs=["hub:z"], data=d)
             peaks = find_peaks(LEVEL_HZ, np.abs(q.frf.H[:, 0, 0]), min_prominence_db=PROMINENCE_DB)
             out[f"{stinger}_{level:g}_n"] = [round(x.frequency_hz, 3) for x in peaks]
@@ -343,11 +369,19 @@ def search(evaluations: int) -> dict:
         return c
 
     z0 = np.log([SEARCHED[n] for n in names])
+    # A simplex of fixed log steps: scipy's default steps 5 % of each log value, which is no step
+    # at all for a factor near 1 (log 0) and a step out of range for the spacing.
+    simplex = np.vstack([z0, z0 + SIMPLEX_LOG_STEP * np.eye(len(names))])
     minimize(
         objective,
         z0,
         method="Nelder-Mead",
-        options={"maxfev": evaluations, "xatol": 0.01, "fatol": 1e-4},
+        options={
+            "maxfev": evaluations,
+            "xatol": 0.01,
+            "fatol": 1e-4,
+            "initial_simplex": simplex,
+        },
     )
     return {"best": trace[-1], "improvements": len(trace)}
 
@@ -402,7 +436,7 @@ def report_rows(summary: dict) -> list[tuple]:
         rows.append(
             (
                 f"{name}: hub z peaks 10-20 Hz",
-                "13.5, 14.7, 16.5 Hz; stay with the stinger and with two bearings",
+                f"{TRIPLET} Hz; stay with the stinger and with two bearings",
                 ", ".join(matched) or "none",
                 "; ".join(f"{q['frequency_hz']:.2f} Hz {q['largest']}" for q in case["modes"]),
             )
@@ -411,7 +445,8 @@ def report_rows(summary: dict) -> list[tuple]:
     change = pred["stiff_spring_max_db_change"]
     rows.append(
         (
-            "stiff spring (1538 N/m): largest change of the car's hub FRF, 5-10 / 10-20 / 20-60 Hz",
+            f"stiff spring ({STIFF_SPRING_N_PER_M:g} N/m): largest change of the car's hub FRF, "
+            "5-10 / 10-20 / 20-60 Hz",
             "only in 10-20 Hz (Figs 99-102)",
             f"{change['5_10_hz']:.2f} / {change['10_20_hz']:.2f} / {change['20_60_hz']:.2f} dB",
             "predicted (not searched)",
@@ -444,7 +479,7 @@ def report_rows(summary: dict) -> list[tuple]:
         rows.append(
             (
                 f"hub z peaks 5-25 Hz at {level} N coil drive, {stinger} stinger (quasi-linear)",
-                "first hump ~9 Hz; 13.5, 14.7, 16.5 Hz",
+                f"first hump ~{FIRST_VERTICAL_HZ:g} Hz; {TRIPLET} Hz",
                 ", ".join(f"{x:.2f}" for x in peaks) or "none",
                 "the bearing's friction at its level, not softened",
             )
@@ -454,8 +489,10 @@ def report_rows(summary: dict) -> list[tuple]:
 
 def main(argv=None) -> int:
     parser = study_parser(__doc__, "corner_triplet", df_hz=None)
-    parser.add_argument("--evaluations", type=int, default=80, help="search budget")
+    parser.add_argument("--evaluations", type=int, default=150, help="search budget")
     args = parse_study(parser, argv)
+    if args.evaluations < len(SEARCHED) + 1:
+        parser.error(f"--evaluations must be at least {len(SEARCHED) + 1} (the first simplex)")
     t0 = time.perf_counter()
     summary = evaluate(args.evaluations)
     summary["wall_s"] = time.perf_counter() - t0
