@@ -135,7 +135,7 @@ def variant_edit(
     radial springs ``radial_half_spacing_m`` either side of the wheel centre (``has_tire``: a
     configuration without the tire has none to move) and, for a steel ``stinger``,
     `STINGER_DIAMETER_M` (its damping scaled with its stiffness, its mass kept: the file's mass
-    stands for the rod's fittings too)."""
+    is several times a bare 2 mm rod's, so it holds more than the rod)."""
 
     def edit(spec: mujoco.MjSpec) -> None:
         for name, (body, pos, axis) in BUSHES.items():
