@@ -193,6 +193,22 @@ class ModeEnergy:
         out["other"] = 1.0 - sum(out.values())
         return out
 
+    def row(self, largest: int = 3) -> dict:
+        """The mode as a report row: frequency, damping ratio, the strain shares of the corner,
+        the rig and the tire (`SIDES`) and of the arms, and the ``largest`` elements' shares
+        (rounded as the reports print them)."""
+        sides = self.strain_by_side()
+        return {
+            "frequency_hz": round(self.frequency_hz, 3),
+            "damping_ratio": round(self.damping_ratio, 4),
+            **{side: round(sides[side], 3) for side in SIDES},
+            "arms": round(self.strain("arms"), 3),
+            "largest": {
+                k.removesuffix(":spring"): round(v, 2)
+                for k, v in list(self.strain_by_element.items())[:largest]
+            },
+        }
+
 
 def mode_energies(
     m: mujoco.MjModel,

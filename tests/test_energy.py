@@ -95,6 +95,12 @@ def test_a_chains_strain_energy_splits_between_corner_and_rig_as_its_closed_form
         assert sides["rig"] == pytest.approx(1 - corner, rel=1e-6)
         assert sides["tire"] == 0.0 and abs(sides["other"]) < 1e-9
     assert low.strain_by_side()["corner"] == pytest.approx(0.7236, abs=1e-4)
+    # The report row carries the same split, rounded as reports print it.
+    row, corner_low = low.row(largest=1), low.strain_by_side()["corner"]
+    assert row["corner"] == pytest.approx(corner_low, abs=5e-4)
+    assert row["rig"] == pytest.approx(1 - corner_low, abs=5e-4) and row["tire"] == 0.0
+    assert row["frequency_hz"] == pytest.approx(low.frequency_hz, abs=5e-4)
+    assert len(row["largest"]) == 1
 
 
 def test_every_part_is_on_one_side():

@@ -59,24 +59,7 @@ def with_sections(m, d, sections: dict[str, float], rig_factor: float):
 
 
 def modes(m, d, lo=3.0, hi=60.0) -> list[dict]:
-    out = []
-    for q in mode_energies(m, d, f_min_hz=lo, f_max_hz=hi, driven=True):
-        sides = q.strain_by_side()
-        out.append(
-            {
-                "frequency_hz": round(q.frequency_hz, 2),
-                "damping_ratio": round(q.damping_ratio, 4),
-                "corner": round(sides["corner"], 3),
-                "rig": round(sides["rig"], 3),
-                "tire": round(sides["tire"], 3),
-                "arms": round(q.strain("arms"), 3),
-                "largest": {
-                    k.removesuffix(":spring"): round(v, 2)
-                    for k, v in list(q.strain_by_element.items())[:3]
-                },
-            }
-        )
-    return out
+    return [q.row() for q in mode_energies(m, d, f_min_hz=lo, f_max_hz=hi, driven=True)]
 
 
 #: Corner elements softened together: each arm joint alone, the hub's fore-aft compliance (both
