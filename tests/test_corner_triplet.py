@@ -89,3 +89,63 @@ def test_at_a_level_the_variants_friction_still_acts():
     # at_levels rounds to the millihertz.
     assert peaks["short_0.0001_n"] == pytest.approx([x.frequency_hz for x in stuck], abs=5e-4)
     assert peaks["short_2_n"] != peaks["short_0.0001_n"]
+
+
+def test_the_twin_equivalent_at_a_level_softens_only_the_friction_that_slides():
+    """At a vanishing level every friction element stays stuck: the equivalent twin is the stuck
+    variant, stiffness for stiffness. At 2 N on the triplet's middle line the single bearing
+    slides, so its springs are softer than stuck; the corner's own springs are untouched."""
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    m, d = ct.variant(p, fit=ct.Fit(2.0))
+    bearing = [t for t in range(m.ntendon) if m.tendon(t).name.startswith("bearing")]
+    assert bearing
+    still = ct.equivalent_at_level(m, d, 1e-6)
+    np.testing.assert_allclose(still.tendon_stiffness, m.tendon_stiffness, rtol=1e-6)
+    sliding = ct.equivalent_at_level(m, d, 2.0)
+    assert (sliding.tendon_stiffness[bearing] < 0.9 * m.tendon_stiffness[bearing]).all()
+    np.testing.assert_array_equal(sliding.jnt_stiffness, m.jnt_stiffness)
+
+
+def test_the_foam_treads_loss_sets_the_tread_dashpots():
+    """With the tread's loss on, each tread dashpot is the loss factor times its (searched)
+    stiffness over the reference frequency; without it, the committed dashpots stay."""
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    lossy, _ = ct.variant(p, fit=ct.Fit(0.8, tread_loss=True))
+    plain, _ = ct.variant(p, fit=ct.Fit(0.8))
+    omega = 2 * np.pi * ct.TREAD_LOSS_REFERENCE_HZ
+    for name in ("tire/tread_x_left", "tire/tread_x_right", "tire/tread_y"):
+        t = lossy.tendon(name).id
+        assert lossy.tendon_stiffness[t] == pytest.approx(plain.tendon_stiffness[t])
+        assert lossy.tendon_damping[t] == pytest.approx(
+            ct.TREAD_LOSS_FACTOR * lossy.tendon_stiffness[t] / omega
+        )
+        assert plain.tendon_damping[t] < lossy.tendon_damping[t]
+
+
+def test_the_mode_cost_asks_for_three_corner_modes_at_the_triplet():
+    """Three corner modes at the seed's peaks cost nothing; a tire-owned one at its place costs
+    its shortfall of corner strain; one mode too few costs what a missing peak does; an extra
+    mode elsewhere changes nothing (the best three are chosen)."""
+    ct = load_study("investigations/corner_triplet.py")
+
+    def mode(f, corner=0.9):
+        return {"frequency_hz": f, "corner": corner}
+
+    exact = [mode(f) for f in ct.ARM_PEAKS_HZ]
+    assert ct.mode_cost(exact) == pytest.approx(0.0)
+    assert ct.mode_cost([mode(6.0)] + exact) == pytest.approx(0.0)
+    tire_owned = [mode(ct.ARM_PEAKS_HZ[0], corner=0.2)] + exact[1:]
+    assert ct.mode_cost(tire_owned) == pytest.approx(10 * (ct.CORNER_SHARE - 0.2) ** 2)
+    assert ct.mode_cost(exact[:2]) == pytest.approx(5.0)
+
+
+def test_the_command_refuses_a_level_it_cannot_drive_and_a_start_it_does_not_search(tmp_path):
+    ct = load_study("investigations/corner_triplet.py")
+    with pytest.raises(SystemExit):
+        ct.main(["--out", str(tmp_path / "a"), "--level", "-1"])
+    start = tmp_path / "summary.json"
+    start.write_text('{"search": {"best": {"parameters": {"not_a_part": 1.0}}}}')
+    with pytest.raises(SystemExit):
+        ct.main(["--out", str(tmp_path / "b"), "--start", str(start)])

@@ -9,44 +9,55 @@ stiff as a pillow block and a bolted bulkhead one mode is left in the band, the 
 held mostly by the stinger. The seed (§5.3.1) saw three peaks that stay with another tire, a
 shorter and a plastic stinger and two bearings, and put them down to "flexing and rotating of
 the control arms"; with the tire rolling, "some slight rotation of the wheel hub and an
-accompanying flexing of the control arms". Here, on the stuck limit of the physical dissipation:
+accompanying flexing of the control arms". Here, with the physical dissipation:
 
 1. **The fixed changes** (`variant_edit`, `fixed_parts`): each arm joint at its section's
    stiffness (`rig.model.arm_sections`); the tilt and the rocking 100x stiffer than fitted;
    the steel stingers of 1 mm music wire (`STINGER_DIAMETER_M`: a stinger is meant to be
-   flexible sideways; 12 E I / L^3 at the tip, 1/16 of the 2 mm rod's); the single bearing's
-   presliding softened (`BEARING_FACTOR`) so the first vertical mode sits near the seed's 9 Hz
-   hump, as a bearing sliding at the test level does (two bearings stick, and keep their stuck
-   limit).
+   flexible sideways; 12 E I / L^3 at the tip, 1/16 of the 2 mm rod's). Fitted at a level
+   (the default, `Fit`), the tread's dashpots at a foam's loss (`TREAD_LOSS_FACTOR`). Fitted in
+   the stuck limit (``--stuck``), the single bearing's presliding softened (`BEARING_FACTOR`) so
+   the first vertical mode sits near the seed's 9 Hz hump, a stand-in for the bearing sliding at
+   the test level (two bearings stick, and keep their stuck limit).
 2. **The freedoms searched** (`BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm float
    along the pin and give sideways in its bushes (a slide joint each, with a linear spring: an
    effective stiffness whose origin, a pin's clearance, the bush's contact or the bulkhead's
    lugs, is not modelled; it stays the same at every level); the steering linkage (tie rod to the
    servo); the tread's fore-aft and lateral stiffness; the lower arm's twist and bend and the
-   upper arm's in-plane bend, as factors on their sections; and the foam's radial springs'
+   upper arm's in-plane bend, as factors on their sections; the foam's radial springs'
    spacing, at the contact patch's radius of gyration across its width, inside what a 40-90 mm
-   patch gives (`RADIAL_HALF_SPACING_RANGE_M`; the twin has 30 mm either side).
-3. **The criterion**: the hub z accelerance per load-cell force (`rig.measure.linear.measured_frf`)
-   on the short and the long stinger peaks at 13.5, 14.7 and 16.5 Hz, and each peak's mode keeps
-   at least 60 % of its strain energy in the corner (`rig.energy.SIDES`). Nelder-Mead on the
-   log-stiffnesses from a fixed start (deterministic).
+   patch gives (`RADIAL_HALF_SPACING_RANGE_M`; the twin has 30 mm either side); and the shock
+   seal's breakaway force, which with the bearing's friction sets the first hump at a level.
+3. **The criterion**, on the short and the long stinger: the hub z accelerance per load-cell
+   force peaks at 13.5, 14.7 and 16.5 Hz, and each peak's mode keeps at least 60 % of its strain
+   energy in the corner (`rig.energy.SIDES`). In the stuck limit, the linear twin's FRF
+   (`rig.measure.linear.measured_frf`) and modes. At a level (`STATED_LEVEL_N` unless
+   ``--level``), the quasi-linear twin's FRF (`rig.measure.quasilinear`: what the stepped sine
+   measures there) and the modes of the twin equivalent at that level on the triplet's middle
+   line (`equivalent_at_level`); three of those modes near the triplet and corner-owned
+   (`mode_cost`: smooth where a peak can vanish into its neighbour); and the sprung mass's first
+   hump near 9 Hz. Nelder-Mead on the log-parameters from a fixed start (deterministic).
 
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
 stingers and with two bearings, and the diagnostics it was not searched for (`predictions`):
 the stiff coil spring's change of the car per band, the suspension alone's anti-resonances and
-the arm phase tests; and the hub peaks a stepped sine would measure at three levels
-(`hub_peaks_at_level_5_25_hz`, quasi-linear, the bearing's friction doing the softening).
-Linear; a few minutes per hundred evaluations.
+the arm phase tests, measured as the fit measures; and the hub peaks a stepped sine would
+measure at three levels (`hub_peaks_at_level_5_25_hz`, quasi-linear, the bearing's friction
+doing the softening). A few minutes per hundred evaluations.
 
     python experiments/investigations/corner_triplet.py [--out DIR] [--evaluations N]
+        [--level N | --stuck] [--start SUMMARY_JSON]
 """
 
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import sys
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -54,14 +65,22 @@ from scipy.optimize import minimize
 
 import rig
 from fbs.peaks import find_peaks
+from rig.calibration import Calibration
 from rig.energy import mode_energies
 from rig.errors import ModelDataError
 from rig.measure.linear import measured_frf
-from rig.measure.quasilinear import quasilinear_frf
+from rig.measure.quasilinear import quasilinear_frf, quasilinear_modes
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
-from rig.seed import ARM_PEAKS_HZ, FIRST_VERTICAL_HZ, STIFF_SPRING_N_PER_M
-from rig.sensitivity import stiffened
+from rig.model.friction import iwan_in, iwan_prefixes, iwan_tendons
+from rig.seed import (
+    ARM_PEAKS_HZ,
+    DOMINANT_PEAK_FIT_HZ,
+    FIRST_VERTICAL_HZ,
+    SOFT_CAR,
+    STIFF_SPRING_N_PER_M,
+)
+from rig.sensitivity import element_family, stiffened
 from rig.study.analysis import ARM_POINTS, PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
@@ -93,6 +112,12 @@ RADIAL_HALF_SPACING_RANGE_M = (0.012, 0.026)
 BEARING_FACTOR = 0.1
 #: The rig's stand-ins x this (a pillow block's ball contacts, a bolted bulkhead).
 RIG_FACTOR = 100.0
+#: The tread's loss, as a loss factor at `TREAD_LOSS_REFERENCE_HZ` (its dashpots set to
+#: eta k / omega there): a polyurethane foam's, 0.2-0.4 in the band (the tire's own Maxwell branch
+#: loses about as much at its peak). The committed tread's 1 N s/m is 4 % at 6 Hz, which leaves
+#: the wheel's roll on its tread a lightly damped 5-6 Hz peak the seed's FRFs do not show.
+TREAD_LOSS_FACTOR = 0.3
+TREAD_LOSS_REFERENCE_HZ = 6.0
 #: The search's first simplex: each log-parameter stepped by this (about 22 %).
 SIMPLEX_LOG_STEP = 0.2
 
@@ -111,6 +136,7 @@ SEARCHED = {
     "lca_bend_factor": 0.9998,
     "uca_bend_inplane_factor": 0.9999,
     "radial_half_spacing_m": 0.01213,
+    "seal_breakaway_n": 0.8,
 }
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
@@ -119,6 +145,26 @@ TRIPLET = ", ".join(f"{f:g}" for f in ARM_PEAKS_HZ)
 FREQUENCY_HZ = np.arange(8.0, 24.0, 0.05)
 PROMINENCE_DB = 0.3
 CORNER_SHARE = 0.6
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Where the search measures: ``level_n`` None, the stuck limit with the single bearing
+    softened (`BEARING_FACTOR`, a stand-in for its sliding); a coil drive level (N), the
+    quasi-linear twin at it, the friction doing the softening. ``tread_loss``: the tread's
+    dashpots at `TREAD_LOSS_FACTOR`."""
+
+    level_n: float | None = None
+    tread_loss: bool = False
+
+    def describe(self) -> str:
+        tread = ", the tread at its foam's loss" if self.tread_loss else ""
+        if self.level_n is None:
+            return f"stuck limit, the single bearing's presliding x {BEARING_FACTOR:g}{tread}"
+        return f"quasi-linear twin at {self.level_n:g} N coil drive{tread}"
+
+
+STUCK = Fit()
 
 
 def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
@@ -173,10 +219,12 @@ def _named(element, name: str):
     return element
 
 
-def fixed_parts(m, d, p: dict[str, float], bearings: int, soften_bearing: bool = True):
+def fixed_parts(
+    m, d, p: dict[str, float], bearings: int, soften_bearing: bool = True, tread_loss: bool = False
+):
     """Arms at their sections, the rig's stand-ins stiff, the bearing softened (unless
     ``soften_bearing`` is false: at a level its friction does that), and the searched steering,
-    tread and arm joints."""
+    tread and arm joints; ``tread_loss``: the tread's dashpots at `TREAD_LOSS_FACTOR`."""
     for family, k in section_joint_stiffness().items():
         m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id])
     for family in ("corner/bracket_pitch",) + (("plate_pitch",) if bearings == 1 else ()):
@@ -188,6 +236,11 @@ def fixed_parts(m, d, p: dict[str, float], bearings: int, soften_bearing: bool =
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "tire/tread_y") >= 0:
         m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"])
         m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"])
+        if tread_loss:
+            omega = 2 * math.pi * TREAD_LOSS_REFERENCE_HZ
+            for name in ("tire/tread_x_left", "tire/tread_x_right", "tire/tread_y"):
+                t = m.tendon(name).id
+                m.tendon_damping[t] = TREAD_LOSS_FACTOR * m.tendon_stiffness[t] / omega
     for joint in SCALED_ARM_JOINTS:
         m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"])
     return m
@@ -199,13 +252,22 @@ def variant(
     config: str = "assembled",
     stinger: str = "short",
     bearings: int = 1,
-    soften_bearing: bool = True,
+    fit: Fit = STUCK,
+    soften_bearing: bool | None = None,
     **options,
 ):
-    """The variant at ``p`` (`SEARCHED`'s keys) of ``config``, stuck, and its rest state."""
+    """The variant at ``p`` (`SEARCHED`'s keys) of ``config``, stuck, and its rest state; the
+    single bearing softened where ``fit`` measures the stuck limit (or as ``soften_bearing``
+    says)."""
+    if soften_bearing is None:
+        soften_bearing = fit.level_n is None
     bushes = {k: p[k] for k in BUSHES}
+    seal = Calibration.committed().replace(
+        {("seal_friction", "breakaway_n"): p.get("seal_breakaway_n", SEARCHED["seal_breakaway_n"])}
+    )
     m = rig.build(
         config,
+        calibration=seal,
         stinger=stinger,
         bearings=bearings,
         friction=False,
@@ -219,10 +281,25 @@ def variant(
         **options,
     )
     d = settled_data(m)
-    return fixed_parts(m, d, p, bearings, soften_bearing), d
+    return fixed_parts(m, d, p, bearings, soften_bearing, fit.tread_loss), d
 
 
-def measure(m, d) -> dict:
+def response(m, d, outputs: list[str], frequency_hz: np.ndarray, fit: Fit):
+    """The FRF (per load-cell force) ``fit`` measures: the stuck twin's, or the quasi-linear
+    twin's at its level."""
+    if fit.level_n is None:
+        return measured_frf(m, outputs=outputs, frequency_hz=frequency_hz, data=d)
+    return quasilinear_frf(
+        m, level_n=fit.level_n, frequency_hz=frequency_hz, outputs=outputs, data=d
+    ).frf
+
+
+def measure(m, d, fit: Fit = STUCK) -> dict:
+    """What the search judges (`measure_stuck` or `measure_at_level`)."""
+    return measure_stuck(m, d) if fit.level_n is None else measure_at_level(m, d, fit.level_n)
+
+
+def measure_stuck(m, d) -> dict:
     """The hub z peaks in 10-20 Hz and the modes in 5-30 Hz with their strain shares."""
     h = measured_frf(m, outputs=["hub:z"], frequency_hz=FREQUENCY_HZ, data=d)
     peaks = [
@@ -235,26 +312,20 @@ def measure(m, d) -> dict:
             f_max=BAND_HZ[1],
         )
     ]
+    return {"peaks_hz": [round(f, 3) for f in peaks], "modes": modes_of(m, d)}
+
+
+def modes_of(m, d) -> list[dict]:
+    """The modes in 5-30 Hz of what the rig measures, with their strain shares, the hinge pins'
+    give apart from the arms' own flexing."""
     modes = []
     for q in mode_energies(m, d, f_min_hz=5.0, f_max_hz=30.0, driven=True):
-        sides = q.strain_by_side()
+        row = q.row()
         bush = sum(v for k, v in q.strain_by_element.items() if "_bush_" in k)
-        modes.append(
-            {
-                "frequency_hz": round(q.frequency_hz, 3),
-                "damping_ratio": round(q.damping_ratio, 4),
-                "corner": round(sides["corner"], 3),
-                "rig": round(sides["rig"], 3),
-                "tire": round(sides["tire"], 3),
-                "bushes": round(bush, 3),
-                "arms_without_bushes": round(q.strain("arms") - bush, 3),
-                "largest": {
-                    k.removesuffix(":spring"): round(v, 2)
-                    for k, v in list(q.strain_by_element.items())[:3]
-                },
-            }
-        )
-    return {"peaks_hz": [round(f, 3) for f in peaks], "modes": modes}
+        row["bushes"] = round(bush, 3)
+        row["arms_without_bushes"] = round(q.strain("arms") - bush, 3)
+        modes.append(row)
+    return modes
 
 
 #: The predictions' frequency axis and bands (rig_validation's).
@@ -262,31 +333,32 @@ PREDICTION_HZ = np.arange(5.0, 60.0 + 1e-9, 0.05)
 SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
 
 
-def hub_accelerance(m, d) -> np.ndarray:
-    h = measured_frf(m, outputs=["hub:z"], frequency_hz=PREDICTION_HZ, data=d)
-    return np.abs(h.H[:, 0, 0])
+def hub_accelerance(m, d, fit: Fit) -> np.ndarray:
+    return np.abs(response(m, d, ["hub:z"], PREDICTION_HZ, fit).H[:, 0, 0])
 
 
-def predictions(p: dict[str, float]) -> dict:
+def top_hz(accelerance: np.ndarray) -> float:
+    """The frequency (Hz) of the largest response on `PREDICTION_HZ`, refined between lines."""
+    return max(find_peaks(PREDICTION_HZ, accelerance), key=lambda q: q.magnitude_db).frequency_hz
+
+
+def predictions(p: dict[str, float], fit: Fit = STUCK) -> dict:
     """The seed's diagnostics, not searched for: the stiff coil spring's change of the car's hub
-    FRF per band (seed Figs 99-102: only in 10-20 Hz), the suspension alone's anti-resonances in
+    FRF per band (seed Figs 99-102: only in 10-20 Hz), the soft-tire car's 10-20 Hz peaks and
+    top (Figs 111-114), the stock car's top, the suspension alone's anti-resonances in
     10-20 Hz against the car's peaks (Fig 103) and the arm phase tests (Figs 88-92,
     `rig.study.analysis.PHASE_PAIRS`), short stinger."""
-    m, d = variant(p)
-    car = hub_accelerance(m, d)
-    arms = measured_frf(
-        m,
-        outputs=[f"{a}:{axis}" for a in ARM_POINTS for axis in "xz"],
-        frequency_hz=PREDICTION_HZ,
-        data=d,
-    )
-    stiff = hub_accelerance(*variant(p, spring_rate_n_per_m=STIFF_SPRING_N_PER_M))
+    m, d = variant(p, fit=fit)
+    car = hub_accelerance(m, d, fit)
+    arms = response(m, d, [f"{a}:{axis}" for a in ARM_POINTS for axis in "xz"], PREDICTION_HZ, fit)
+    stiff = hub_accelerance(*variant(p, fit=fit, spring_rate_n_per_m=STIFF_SPRING_N_PER_M), fit)
     change = np.abs(20 * np.log10(stiff / car))
     bands = {
         name: round(float(change[(PREDICTION_HZ >= lo) & (PREDICTION_HZ <= hi)].max()), 3)
         for name, (lo, hi) in SPRING_BANDS_HZ.items()
     }
-    alone = hub_accelerance(*variant(p, config="suspension_only", support="stinger"))
+    soft = hub_accelerance(*variant(p, fit=fit, tire="soft"), fit)
+    alone = hub_accelerance(*variant(p, fit=fit, config="suspension_only", support="stinger"), fit)
     anti = find_peaks(PREDICTION_HZ, 1.0 / alone, f_min=BAND_HZ[0], f_max=BAND_HZ[1])
     peaks = find_peaks(
         PREDICTION_HZ, car, min_prominence_db=PROMINENCE_DB, f_min=BAND_HZ[0], f_max=BAND_HZ[1]
@@ -295,6 +367,18 @@ def predictions(p: dict[str, float]) -> dict:
         "stiff_spring_max_db_change": bands,
         "suspension_alone_antiresonances_10_20_hz": [round(a.frequency_hz, 3) for a in anti],
         "car_peaks_10_20_hz": [round(a.frequency_hz, 3) for a in peaks],
+        "car_top_hz": round(top_hz(car), 3),
+        "soft_tire_car_peaks_10_20_hz": [
+            round(a.frequency_hz, 3)
+            for a in find_peaks(
+                PREDICTION_HZ,
+                soft,
+                min_prominence_db=PROMINENCE_DB,
+                f_min=BAND_HZ[0],
+                f_max=BAND_HZ[1],
+            )
+        ],
+        "soft_tire_car_top_hz": round(top_hz(soft), 3),
         "arm_phase": {
             key: {k: round(v, 3) for k, v in q.items()}
             for key, q in phase_summary(arms, PREDICTION_HZ).items()
@@ -309,19 +393,92 @@ LEVEL_HZ = np.arange(5.0, 25.0, 0.05)
 
 
 def at_levels(
-    p: dict[str, float], levels_n=LEVELS_N, stingers=("short", "long")
+    p: dict[str, float], levels_n=LEVELS_N, stingers=("short", "long"), tread_loss: bool = False
 ) -> dict[str, list[float]]:
     """The hub z peaks in 5-25 Hz that a stepped sine at each of ``levels_n`` would measure, by
     the quasi-linear twin (`rig.measure.quasilinear`: each friction element at its describing
     function), with the bearing not softened: the friction softens it, at its level."""
     out = {}
     for stinger in stingers:
-        m, d = variant(p, stinger=stinger, soften_bearing=False)
+        m, d = variant(p, stinger=stinger, fit=Fit(levels_n[0], tread_loss))
         for level in levels_n:
             q = quasilinear_frf(m, level_n=level, frequency_hz=LEVEL_HZ, outputs=["hub:z"], data=d)
             peaks = find_peaks(LEVEL_HZ, np.abs(q.frf.H[:, 0, 0]), min_prominence_db=PROMINENCE_DB)
             out[f"{stinger}_{level:g}_n"] = [round(x.frequency_hz, 3) for x in peaks]
     return out
+
+
+#: The stated level the at-level search fits at (N of coil drive): below the 1.2 N the ringing tire
+#: carries on the road plate near its peak (`rig.measure.readout.check_tire_on_road`, stop 34),
+#: with a margin; the seed does not print its level.
+STATED_LEVEL_N = 0.8
+#: The line whose friction amplitudes the at-level modes are taken at: the triplet's middle.
+MODE_LINE_HZ = ARM_PEAKS_HZ[1]
+#: The seed's first vertical hump (heavily damped, ~9 Hz, "not very visible" at the hub, Fig 99):
+#: the sprung mass's largest response in this band (`rig_validation`'s first-hump band).
+HUMP_BAND_HZ = (5.0, 13.0)
+#: The hump's weight against a triplet peak's in the at-level cost.
+HUMP_WEIGHT = 0.5
+
+
+def equivalent_at_level(m, d, level_n: float, line_hz: float = MODE_LINE_HZ):
+    """A copy of ``m`` whose dry-friction elements are springs of their describing function's
+    in-phase stiffness at the amplitude they move with on the line ``line_hz`` at coil drive
+    ``level_n`` (the quasi-linear twin's equivalent linearisation there), each carrying at ``d``
+    the force it carried: its modes are the modes a test at that level excites near that line."""
+    modes = quasilinear_modes(m, level_n=level_n, frequency_hz=line_hz, data=d)
+    out = m
+    for prefix in iwan_prefixes(m):
+        element = iwan_in(m, prefix)
+        amplitude = modes.amplitude_m[prefix.rstrip("_")]
+        k_eq, _ = element.describing_function(np.array([amplitude]))
+        factor = float(k_eq[0]) / element.stuck_stiffness_n_per_m
+        family = element_family(m.tendon(iwan_tendons(m, prefix)[0]).name)
+        out = stiffened(out, d, family, factor)
+    return out
+
+
+def measure_at_level(m, d, level_n: float) -> dict:
+    """What a stepped sine at ``level_n`` measures (quasi-linear twin): the hub z peaks in 10-20 Hz
+    and in 5-25 Hz, and the first hump, the sprung mass's largest response in `HUMP_BAND_HZ`; and
+    the modes in 5-30 Hz of the twin equivalent at that level on the triplet's middle line, with
+    their strain shares."""
+    q = quasilinear_frf(
+        m, level_n=level_n, frequency_hz=LEVEL_HZ, outputs=["hub:z", "sprung:z"], data=d
+    )
+    hub, sprung = np.abs(q.frf.H[:, 0, 0]), np.abs(q.frf.H[:, 1, 0])
+    peaks = find_peaks(LEVEL_HZ, hub, min_prominence_db=PROMINENCE_DB)
+    band = (LEVEL_HZ >= HUMP_BAND_HZ[0]) & (LEVEL_HZ <= HUMP_BAND_HZ[1])
+    return {
+        "peaks_hz": [
+            round(x.frequency_hz, 3) for x in peaks if BAND_HZ[0] <= x.frequency_hz <= BAND_HZ[1]
+        ],
+        "peaks_5_25_hz": [round(x.frequency_hz, 3) for x in peaks],
+        "first_hump_hz": round(float(LEVEL_HZ[band][np.argmax(sprung[band])]), 3),
+        "modes": modes_of(equivalent_at_level(m, d, level_n), d),
+    }
+
+
+def mode_cost(modes: list[dict]) -> float:
+    """The best ordered choice of three modes for the triplet: each one's distance (log, squared)
+    and its shortfall from `CORNER_SHARE` of corner strain; a target without a mode costs as a
+    peak missing does. Smooth in the parameters where the peaks are not (a peak can vanish into
+    its neighbour), so it leads the search to a third corner mode."""
+    best = 5.0 * 3
+    for combo in itertools.combinations(modes, min(3, len(modes))):
+        c = 5.0 * (3 - len(combo))
+        for q, t in zip(combo, ARM_PEAKS_HZ):
+            c += 100 * math.log(q["frequency_hz"] / t) ** 2
+            c += 10 * max(0.0, CORNER_SHARE - q["corner"]) ** 2
+        best = min(best, c)
+    return best
+
+
+def cost_at_level(result: dict) -> float:
+    """`cost`, `mode_cost` and the first hump's distance from the seed's ~9 Hz (log, squared,
+    `HUMP_WEIGHT`)."""
+    hump = HUMP_WEIGHT * 100 * math.log(result["first_hump_hz"] / FIRST_VERTICAL_HZ) ** 2
+    return cost(result) + mode_cost(result["modes"]) + hump
 
 
 def mode_at(modes: list[dict], f: float) -> dict | None:
@@ -350,7 +507,9 @@ def cost(result: dict) -> float:
     return best
 
 
-def search(evaluations: int) -> dict:
+def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
+    """Nelder-Mead over `SEARCHED` from ``start`` (default `SEARCHED`'s values), judged as ``fit``
+    measures, on the short and the long stinger."""
     names = list(SEARCHED)
     trace = []
 
@@ -362,13 +521,15 @@ def search(evaluations: int) -> dict:
         lo, hi = RADIAL_HALF_SPACING_RANGE_M
         if not lo <= p["radial_half_spacing_m"] <= hi:
             return 1e3  # outside what a patch of this tire could be
-        c = sum(cost(measure(*variant(p, stinger=s))) for s in ("short", "long"))
+        judge = cost if fit.level_n is None else cost_at_level
+        c = sum(judge(measure(*variant(p, stinger=s, fit=fit), fit)) for s in ("short", "long"))
         if not trace or c < trace[-1]["cost"]:
             trace.append({"cost": round(c, 4), "parameters": p})
             print(f"  {len(trace)}: cost {c:.3f}", flush=True)
         return c
 
-    z0 = np.log([SEARCHED[n] for n in names])
+    start = SEARCHED | (start or {})
+    z0 = np.log([start[n] for n in names])
     # A simplex of fixed log steps: scipy's default steps 5 % of each log value, which is no step
     # at all for a factor near 1 (log 0) and a step out of range for the spacing.
     simplex = np.vstack([z0, z0 + SIMPLEX_LOG_STEP * np.eye(len(names))])
@@ -386,8 +547,8 @@ def search(evaluations: int) -> dict:
     return {"best": trace[-1], "improvements": len(trace)}
 
 
-def evaluate(evaluations: int) -> dict:
-    found = search(evaluations)
+def evaluate(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
+    found = search(evaluations, fit, start)
     p = found["best"]["parameters"]
     cases = {
         "short_stinger": {"stinger": "short"},
@@ -402,13 +563,16 @@ def evaluate(evaluations: int) -> dict:
                 kind: round(lateral_stiffness_n_per_m(length, STINGER_DIAMETER_M), 1)
                 for kind, length in STEEL_STINGER_LENGTH_M.items()
             },
-            "bearing_factor": BEARING_FACTOR,
+            "bearing_factor": BEARING_FACTOR if fit.level_n is None else None,
             "rig_factor": RIG_FACTOR,
+            "level_n": fit.level_n,
+            "tread_loss_factor": TREAD_LOSS_FACTOR if fit.tread_loss else None,
+            "measured_on": fit.describe(),
         },
         "search": found,
-        "cases": {name: measure(*variant(p, **kw)) for name, kw in cases.items()},
-        "predictions": predictions(p),
-        "hub_peaks_at_level_5_25_hz": at_levels(p),
+        "cases": {name: measure(*variant(p, fit=fit, **kw), fit) for name, kw in cases.items()},
+        "predictions": predictions(p, fit),
+        "hub_peaks_at_level_5_25_hz": at_levels(p, tread_loss=fit.tread_loss),
     }
 
 
@@ -431,6 +595,15 @@ def report_rows(summary: dict) -> list[tuple]:
                     f" (corner {100 * q['corner']:.0f} %, bushes {100 * q['bushes']:.0f} %)"
                     if q
                     else " (no mode)"
+                )
+            )
+        if "first_hump_hz" in case:
+            rows.append(
+                (
+                    f"{name}: first hump (sprung z, {HUMP_BAND_HZ[0]:g}-{HUMP_BAND_HZ[1]:g} Hz)",
+                    f"~{FIRST_VERTICAL_HZ:g} Hz, heavily damped",
+                    f"{case['first_hump_hz']:.2f} Hz",
+                    "hub z peaks 5-25 Hz: " + ", ".join(f"{x:.2f}" for x in case["peaks_5_25_hz"]),
                 )
             )
         rows.append(
@@ -463,6 +636,16 @@ def report_rows(summary: dict) -> list[tuple]:
             + " Hz; predicted (not searched)",
         )
     )
+    rows.append(
+        (
+            "soft-tire car: hub z peaks 10-20 Hz; top",
+            ", ".join(f"{x:g}" for x in SOFT_CAR["peaks_measured_hz"]) + " Hz (Figs 111-114)",
+            ", ".join(f"{x:.2f}" for x in pred["soft_tire_car_peaks_10_20_hz"])
+            + f"; top {pred['soft_tire_car_top_hz']:.2f} Hz",
+            f"stock car's top {pred['car_top_hz']:.2f} Hz (seed {DOMINANT_PEAK_FIT_HZ:g}); "
+            "predicted (not searched)",
+        )
+    )
     for key, q in pred["arm_phase"].items():
         a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
         rows.append(
@@ -490,20 +673,47 @@ def report_rows(summary: dict) -> list[tuple]:
 def main(argv=None) -> int:
     parser = study_parser(__doc__, "corner_triplet", df_hz=None)
     parser.add_argument("--evaluations", type=int, default=150, help="search budget")
+    parser.add_argument(
+        "--level",
+        type=float,
+        default=STATED_LEVEL_N,
+        help="coil drive (N) the quasi-linear twin is fitted at, the tread at its foam's loss "
+        "(default %(default)s)",
+    )
+    parser.add_argument(
+        "--stuck",
+        action="store_true",
+        help="fit the stuck limit instead, the single bearing softened, the tread as committed",
+    )
+    parser.add_argument(
+        "--start", type=Path, help="start from the best point of an earlier run's summary.json"
+    )
     args = parse_study(parser, argv)
     if args.evaluations < len(SEARCHED) + 1:
         parser.error(f"--evaluations must be at least {len(SEARCHED) + 1} (the first simplex)")
+    if not (math.isfinite(args.level) and args.level > 0):
+        parser.error(f"--level must be a positive number of N, got {args.level}")
+    start = None
+    if args.start is not None:
+        start = json.loads(args.start.read_text())["search"]["best"]["parameters"]
+        unknown = set(start) - set(SEARCHED)
+        if unknown:
+            parser.error(
+                f"--start: unknown parameters {sorted(unknown)}; searched: {list(SEARCHED)}"
+            )
+    fit = STUCK if args.stuck else Fit(args.level, tread_loss=True)
     t0 = time.perf_counter()
-    summary = evaluate(args.evaluations)
+    summary = evaluate(args.evaluations, fit, start)
     summary["wall_s"] = time.perf_counter() - t0
     write_summary(args.out, summary)
     return finish_study(
         args.out,
         "Which corner compliances could own the 10-20 Hz triplet?",
         report_rows(summary),
-        notes="Stuck limit of the physical dissipation with the fixed changes of the docstring; "
-        "peaks of the hub z accelerance per load-cell force, modes of what the rig measures "
-        "(`rig.energy.mode_energies`, driven). "
+        notes=f"Measured on the {fit.describe()}, the physical dissipation with the fixed changes "
+        "of the docstring; peaks of the hub z accelerance per load-cell force, modes of what "
+        "the rig measures (`rig.energy.mode_energies`, driven; at a level, of the twin "
+        "equivalent on the triplet's middle line). "
         "Regenerate: `python experiments/investigations/corner_triplet.py`.",
         wall_s=summary["wall_s"],
     )
