@@ -17,7 +17,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -28,6 +28,7 @@ from .model.tangent import tangent_matrix
 __all__ = [
     "PARTS",
     "SIDES",
+    "ARM_BODIES",
     "ModeEnergy",
     "LineBudget",
     "element_matrices",
@@ -77,6 +78,11 @@ SIDES: dict[str, tuple[str, ...]] = {
     ),
     "tire": ("tire static curve", "tire foam", "tire tread", "tire spin"),
 }
+
+
+#: The control arms' bodies (corner.xml, as the composed model names them): a mode whose kinetic
+#: energy is mostly in them is the arms' own, not the wheel's on the arms.
+ARM_BODIES = ("corner/lca_", "corner/uca")
 
 
 def part_of(element: str) -> str:
@@ -177,6 +183,13 @@ class ModeEnergy:
     loss_by_part: dict[str, float]
     strain_by_element: dict[str, float]
     loss_by_element: dict[str, float]
+    #: The share of the mode's kinetic energy in each body (by name, summing to 1): which parts
+    #: move in it, where the strain shares say which parts it deforms.
+    kinetic_by_body: dict[str, float] = field(default_factory=dict)
+
+    def kinetic(self, *prefixes: str) -> float:
+        """The share of the kinetic energy in the bodies whose names start with ``prefixes``."""
+        return float(sum(v for k, v in self.kinetic_by_body.items() if k.startswith(prefixes)))
 
     def loss(self, *parts: str) -> float:
         """The share of the loss per cycle in these parts."""
@@ -195,14 +208,16 @@ class ModeEnergy:
 
     def row(self, largest: int = 3) -> dict:
         """The mode as a report row: frequency, damping ratio, the strain shares of the corner,
-        the rig and the tire (`SIDES`) and of the arms, and the ``largest`` elements' shares
-        (rounded as the reports print them)."""
+        the rig and the tire (`SIDES`) and of the arms, the arms' share of its kinetic energy
+        (`ARM_BODIES`), and the ``largest`` elements' shares (rounded as the reports print
+        them)."""
         sides = self.strain_by_side()
         return {
             "frequency_hz": round(self.frequency_hz, 3),
             "damping_ratio": round(self.damping_ratio, 4),
             **{side: round(sides[side], 3) for side in SIDES},
             "arms": round(self.strain("arms"), 3),
+            "arms_kinetic": round(self.kinetic(*ARM_BODIES), 3),
             "largest": {
                 k.removesuffix(":spring"): round(v, 2)
                 for k, v in list(self.strain_by_element.items())[:largest]
@@ -248,6 +263,9 @@ def mode_energies(
         parts = {n: kc for n, kc in parts.items() if part_of(n) != "shaker"}
     else:
         shapes = _free_modes(m, qpos, K, C)
+    work = mujoco.MjData(m)
+    work.qpos[:] = qpos
+    mujoco.mj_forward(m, work)
     out = []
     for s, phi in shapes:
         f = abs(s) / (2 * math.pi)
@@ -266,9 +284,29 @@ def mode_energies(
                 loss_by_part=_shares(_by_part(loss)),
                 strain_by_element=_shares(strain),
                 loss_by_element=_shares(loss),
+                kinetic_by_body=_shares(_kinetic_by_body(m, work, phi)),
             )
         )
     return sorted(out, key=lambda q: q.frequency_hz)
+
+
+def _kinetic_by_body(m: mujoco.MjModel, work: mujoco.MjData, phi: np.ndarray) -> dict[str, float]:
+    """Each body's kinetic energy (to a common factor) in the mode shape ``phi`` at the pose
+    ``work`` (forward computed): its centre of mass's velocity and its rotation, from its
+    Jacobians."""
+    out = {}
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for b in range(1, m.nbody):
+        if m.body_mass[b] == 0:
+            continue
+        mujoco.mj_jacBodyCom(m, work, jacp, jacr, b)
+        v, w = jacp @ phi, jacr @ phi
+        R = work.ximat[b].reshape(3, 3)
+        inertia = R @ np.diag(m.body_inertia[b]) @ R.T
+        out[m.body(b).name or f"body {b}"] = 0.5 * float(
+            m.body_mass[b] * np.vdot(v, v).real + np.vdot(w, inertia @ w).real
+        )
+    return out
 
 
 def free_modes(m: mujoco.MjModel, d: mujoco.MjData) -> list[tuple[complex, np.ndarray]]:

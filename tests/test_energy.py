@@ -95,6 +95,10 @@ def test_a_chains_strain_energy_splits_between_corner_and_rig_as_its_closed_form
         assert sides["rig"] == pytest.approx(1 - corner, rel=1e-6)
         assert sides["tire"] == 0.0 and abs(sides["other"]) < 1e-9
     assert low.strain_by_side()["corner"] == pytest.approx(0.7236, abs=1e-4)
+    # The kinetic energy splits as the shape's squares: x1^2 / (x1^2 + x2^2) in the first body.
+    for mode, ratio in ((low, golden), (high, 1 - golden)):
+        assert mode.kinetic_by_body["body 1"] == pytest.approx(1 / (1 + ratio**2), rel=1e-6)
+        assert sum(mode.kinetic_by_body.values()) == pytest.approx(1.0)
     # The report row carries the same split, rounded as reports print it.
     row, corner_low = low.row(largest=1), low.strain_by_side()["corner"]
     assert row["corner"] == pytest.approx(corner_low, abs=5e-4)
