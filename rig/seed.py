@@ -14,6 +14,8 @@ from fbs.analytic import FULL_SCALE, SMALL_SCALE
 __all__ = [
     "FULL_SCALE",
     "SMALL_SCALE",
+    "car_top_if_suspension_adds_alike_hz",
+    "STOCK_WIRE_CAR_TOP_IMPLIED_HZ",
     "TWO_DOF_PEAKS_HZ",
     "TIRE_SUBSYSTEM_PEAK_HZ",
     "NEW_TIRE_PEAK_HZ",
@@ -126,6 +128,24 @@ SOFT_CAR = {
     "top_offset_pct": -1.3,
     "top_db": 16.43,
 }
+
+
+def car_top_if_suspension_adds_alike_hz(
+    tire_alone_hz: float, other_tire_alone_hz: float, other_car_top_hz: float
+) -> float:
+    """The car's top on a tire whose top alone is ``tire_alone_hz``, read off another tire's
+    car and alone as one hub mode: the suspension adds the same stiffness per hub mass to both
+    tires' tops (the car's top squared is the tire alone's plus that), so the two cars' squares
+    differ by the tires alone's. How the seed's soft-tire car (48.3 Hz over its tire's 39.8 Hz)
+    puts the stock wire car, and so shows its rows conflict with the stinger car's near 45 Hz
+    (below its own tire alone)."""
+    return (tire_alone_hz**2 + other_car_top_hz**2 - other_tire_alone_hz**2) ** 0.5
+
+
+#: The stock-tire wire car's top that the soft-tire car implies (`car_top_if_suspension_adds_alike_hz`).
+STOCK_WIRE_CAR_TOP_IMPLIED_HZ = car_top_if_suspension_adds_alike_hz(
+    TIRE_ALONE_HZ["stock"], TIRE_ALONE_HZ["soft"], SOFT_CAR["peaks_measured_hz"][-1]
+)
 
 # --- §6 Rigid-ring full-scale simulation (§5.2, Figs 44-64, Table 3) ----------------------------
 #: The rigid-ring car's findings: the car's peaks and its belt mode (Fig 46), the tire alone

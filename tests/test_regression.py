@@ -143,6 +143,9 @@ def test_the_flagship_recouples_the_soft_tire_and_writes_its_outputs(tmp_path):
         "max_peak_offset_pct_full_interface",
         "top_peak_offset_pct",
         "top_peak_db_offset",
+        "stock_car_top_hz",
+        "stock_car_top_above_tire_alone_hz",
+        "soft_car_top_above_tire_alone_hz",
     ):
         assert key in summary
     assert (

@@ -34,7 +34,14 @@ import fbs
 import rig
 from rig.io.store import write_frfs
 from rig.measure.labels import HUB_INTERFACE
-from rig.seed import ARM_PEAKS_HZ, SOFT_CAR, TIRE_ALONE_HZ
+from rig.seed import (
+    ARM_PEAKS_HZ,
+    DOMINANT_PEAK_FIT_HZ,
+    DOMINANT_PEAK_HZ,
+    SOFT_CAR,
+    STOCK_WIRE_CAR_TOP_IMPLIED_HZ,
+    TIRE_ALONE_HZ,
+)
 from rig.study.analysis import (
     MATCH_TOLERANCE,
     accelerance,
@@ -168,9 +175,17 @@ def evaluate(bench: Bench) -> tuple[dict, dict, np.ndarray, np.ndarray]:
     )
     m_v, m_f = matched_offsets_pct(rec_soft, sim_soft), matched_offsets_pct(rec_full, sim_full)
     t_rec, t_sim = top_peak(f, hub_z(v["recoupled_soft"])), top_peak(f, hub_z(v["assembled_soft"]))
+    alone = {tire: top_peak(f, hub_z(v[f"tire_{tire}"])).frequency_hz for tire in ("stock", "soft")}
+    car_top = {
+        "stock": top_peak(f, hub_z(v["assembled_stock"])).frequency_hz,
+        "soft": t_sim.frequency_hz,
+    }
     summary = {
-        "tire_alone_peak_hz": top_peak(f, hub_z(v["tire_stock"])).frequency_hz,
-        "soft_tire_alone_peak_hz": top_peak(f, hub_z(v["tire_soft"])).frequency_hz,
+        "tire_alone_peak_hz": alone["stock"],
+        "soft_tire_alone_peak_hz": alone["soft"],
+        "stock_car_top_hz": car_top["stock"],
+        # What the suspension does to each tire's top: the seed's soft car rises above its tire.
+        **{f"{t}_car_top_above_tire_alone_hz": car_top[t] - alone[t] for t in alone},
         "assembled_peaks_10_20_hz": [
             round(p.frequency_hz, 2)
             for p in accelerance_peaks(f, hub_z(v["assembled_stock"]), 10, 20)
@@ -290,6 +305,27 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     t.add(
         "assembled peaks 10-20 Hz (Hz)", listed(ARM_PEAKS_HZ), "assembled_peaks_10_20_hz", or_none
     )
+    implied = STOCK_WIRE_CAR_TOP_IMPLIED_HZ
+    t.add(
+        "stock-tire car's top, wire (Hz)",
+        f"{implied:.1f} (implied)",
+        "stock_car_top_hz",
+        r2,
+        "what the soft-tire car implies if the suspension adds alike to both tires; conflicts "
+        "with the stinger car's (notes)",
+    )
+    t.add(
+        "stock-tire car's top above its tire alone, wire (Hz)",
+        f"{implied - TIRE_ALONE_HZ['stock']:.1f} (implied)",
+        "stock_car_top_above_tire_alone_hz",
+        r2,
+    )
+    t.add(
+        "soft-tire car's top above its tire alone (Hz)",
+        round(SOFT_CAR["peaks_measured_hz"][-1] - TIRE_ALONE_HZ["soft"], 2),
+        "soft_car_top_above_tire_alone_hz",
+        r2,
+    )
     t.add(
         "simulated soft-tire car, peaks 5-60 Hz (Hz)",
         f"{listed(SOFT_CAR['peaks_measured_hz'])} (measured)",
@@ -353,6 +389,27 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     return t.rows
 
 
+def conflict_note() -> str:
+    """Where the seed's rows on the tire's top in the car disagree, and which one the twin fits."""
+    soft_car, soft, stock = (
+        SOFT_CAR["peaks_measured_hz"][-1],
+        TIRE_ALONE_HZ["soft"],
+        TIRE_ALONE_HZ["stock"],
+    )
+    return (
+        f"The seed's rows conflict on what the suspension does to the tire's top. Its soft-tire "
+        f"car tops at {soft_car:g} Hz, {soft_car - soft:.1f} Hz above the soft tire alone "
+        f"({soft:g} Hz); a suspension adding the same stiffness per hub mass to both tires "
+        f"(`rig.seed.car_top_if_suspension_adds_alike_hz`) would put the stock-tire wire car at "
+        f"{STOCK_WIRE_CAR_TOP_IMPLIED_HZ:.1f} Hz (Fig 109 shows it above the soft car and gives no "
+        f"number), while the stinger car tops near {DOMINANT_PEAK_HZ:g} Hz (Figs 75-78), below "
+        f"the stock tire alone's {stock:g} Hz. The twin's calibration fits the stinger car's top "
+        f"({DOMINANT_PEAK_FIT_HZ:g} Hz, experiments/calibration/calibrate.py), so the suspension "
+        "it fits holds the tire's top down on both tires, and the soft car's rise above its tire "
+        "is the row it does not meet (the rows above)."
+    )
+
+
 def main(argv=None) -> int:
     parser = study_parser(__doc__, "tire_known", df_hz=None)
     add_measure_arguments(parser)
@@ -401,7 +458,8 @@ def main(argv=None) -> int:
         + " Regenerate: `python experiments/seed/tire_known.py` (or `make run`).\n\n"
         f"The tires alone are wire-preloaded to the tire load of the wire-driven car ({rig.matched_preload_n('stock'):.2f} N "
         f"stock, {rig.matched_preload_n('soft'):.2f} N soft, less the wheel's weight), which includes the wire's pretension: "
-        "a tire tested at another preload decouples wrongly (seed/preload.py)."
+        "a tire tested at another preload decouples wrongly (seed/preload.py).\n\n"
+        + conflict_note()
     )
     return finish_study(
         args.out,
