@@ -9,7 +9,9 @@ geometric stiffness, a joint spring's moving axis). For a mode of shape ``phi`` 
 ``omega`` an element stores ``phi^H K_e phi / 2`` and loses ``pi omega phi^H C_e phi`` per cycle.
 What no element accounts for (gravity, dead loads, the shaker's drive) is the part ``"other"``.
 A hysteretic element enters through its describing function: a quasi-linear model
-(`rig.measure.quasilinear`) carries its equivalent stiffness and damping as a tendon's.
+(`rig.measure.quasilinear`) carries its equivalent stiffness and damping as a tendon's. Each
+mode's kinetic energy is split per body too (`kinetic_energy_by_body`): which parts move in it,
+where the strain shares say which parts it deforms.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ __all__ = [
     "SIDES",
     "ARM_BODIES",
     "ModeEnergy",
+    "kinetic_energy_by_body",
     "LineBudget",
     "element_matrices",
     "free_modes",
@@ -81,7 +84,8 @@ SIDES: dict[str, tuple[str, ...]] = {
 
 
 #: The control arms' bodies (corner.xml, as the composed model names them): a mode whose kinetic
-#: energy is mostly in them is the arms' own, not the wheel's on the arms.
+#: energy is mostly in them is the arms' own, not the wheel's on the arms. Body names, not the
+#: arms' element prefixes (`PARTS`): ``"corner/uca"`` is the upper arm and its leg.
 ARM_BODIES = ("corner/lca_", "corner/uca")
 
 
@@ -263,6 +267,9 @@ def mode_energies(
         parts = {n: kc for n, kc in parts.items() if part_of(n) != "shaker"}
     else:
         shapes = _free_modes(m, qpos, K, C)
+    # The shaker's bodies are left out of a driven mode's kinetic shares as its springs are of
+    # the strain shares: the drive moves them.
+    skip = ("shaker/",) if driven else ()
     work = mujoco.MjData(m)
     work.qpos[:] = qpos
     mujoco.mj_forward(m, work)
@@ -284,28 +291,31 @@ def mode_energies(
                 loss_by_part=_shares(_by_part(loss)),
                 strain_by_element=_shares(strain),
                 loss_by_element=_shares(loss),
-                kinetic_by_body=_shares(_kinetic_by_body(m, work, phi)),
+                kinetic_by_body=_shares(kinetic_energy_by_body(m, work, phi, skip=skip)),
             )
         )
     return sorted(out, key=lambda q: q.frequency_hz)
 
 
-def _kinetic_by_body(m: mujoco.MjModel, work: mujoco.MjData, phi: np.ndarray) -> dict[str, float]:
-    """Each body's kinetic energy (to a common factor) in the mode shape ``phi`` at the pose
-    ``work`` (forward computed): its centre of mass's velocity and its rotation, from its
-    Jacobians."""
+def kinetic_energy_by_body(
+    m: mujoco.MjModel, work: mujoco.MjData, phi: np.ndarray, skip: Sequence[str] = ()
+) -> dict[str, float]:
+    """Each body's kinetic energy ``v^H M_b v / 2`` with the generalised velocity ``phi`` (a mode
+    shape: the energy to a common factor) at the pose ``work`` (forward computed): its centre of
+    mass's velocity and its rotation, from its Jacobians, the rotational inertia turned from its
+    inertial frame (``ximat``). Summed over every body it is ``phi^H M phi / 2``. Bodies whose
+    names start with ``skip`` are left out; an unnamed body is ``"body <id>"``."""
     out = {}
     jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
     for b in range(1, m.nbody):
-        if m.body_mass[b] == 0:
+        name = m.body(b).name or f"body {b}"
+        if m.body_mass[b] == 0 or (skip and name.startswith(tuple(skip))):
             continue
         mujoco.mj_jacBodyCom(m, work, jacp, jacr, b)
         v, w = jacp @ phi, jacr @ phi
         R = work.ximat[b].reshape(3, 3)
         inertia = R @ np.diag(m.body_inertia[b]) @ R.T
-        out[m.body(b).name or f"body {b}"] = 0.5 * float(
-            m.body_mass[b] * np.vdot(v, v).real + np.vdot(w, inertia @ w).real
-        )
+        out[name] = 0.5 * float(m.body_mass[b] * np.vdot(v, v).real + np.vdot(w, inertia @ w).real)
     return out
 
 

@@ -131,18 +131,30 @@ SOFT_CAR = {
 
 
 def car_top_if_suspension_adds_alike_hz(
-    tire_alone_hz: float, other_tire_alone_hz: float, other_car_top_hz: float
+    tire_alone_hz: float,
+    other_tire_alone_hz: float,
+    other_car_top_hz: float,
+    mass_ratio: float = 1.0,
 ) -> float:
-    """The car's top on a tire whose top alone is ``tire_alone_hz``, read off another tire's
-    car and alone as one hub mode: the suspension adds the same stiffness per hub mass to both
-    tires' tops (the car's top squared is the tire alone's plus that), so the two cars' squares
-    differ by the tires alone's. How the seed's soft-tire car (48.3 Hz over its tire's 39.8 Hz)
-    puts the stock wire car, and so shows its rows conflict with the stinger car's near 45 Hz
-    (below its own tire alone)."""
-    return (tire_alone_hz**2 + other_car_top_hz**2 - other_tire_alone_hz**2) ** 0.5
+    """The car's top on a tire whose top alone is ``tire_alone_hz``, read off another tire's car
+    and alone as one hub mode each: a tire's stiffness on the mass its tire-alone test shakes,
+    and in the car that stiffness and the suspension's on the car's hub mass, the same
+    suspension under both tires. ``mass_ratio``: the tire-alone test's mass over the car's hub
+    mass (the seed gives neither; at most 1, the tire alone carries the wheel without the upright
+    and the arms). The car's top squared is then the other car's plus ``mass_ratio`` times the
+    difference of the tires alone's squares. A reading, not a measurement: it holds if the top is
+    a single hub mode, which the seed doubts for the stinger car (§5.3.1: "a combination of tire
+    and control arm dynamics")."""
+    if not 0.0 < mass_ratio <= 1.0:
+        raise ValueError(
+            f"mass_ratio is a tire-alone mass over the car's hub mass, in (0, 1]: {mass_ratio}"
+        )
+    return (other_car_top_hz**2 + mass_ratio * (tire_alone_hz**2 - other_tire_alone_hz**2)) ** 0.5
 
 
-#: The stock-tire wire car's top that the soft-tire car implies (`car_top_if_suspension_adds_alike_hz`).
+#: The stock-tire wire car's top that the soft-tire car (Figs 109-114) implies on the one-hub-mode
+#: reading, at equal masses (`car_top_if_suspension_adds_alike_hz`): the upper end of what the
+#: reading allows; any lighter tire-alone mass puts it between the soft car's top and this.
 STOCK_WIRE_CAR_TOP_IMPLIED_HZ = car_top_if_suspension_adds_alike_hz(
     TIRE_ALONE_HZ["stock"], TIRE_ALONE_HZ["soft"], SOFT_CAR["peaks_measured_hz"][-1]
 )

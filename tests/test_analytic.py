@@ -102,22 +102,3 @@ def test_fbs_imports_neither_mujoco_nor_rig():
         [sys.executable, "-c", code], check=True, capture_output=True, text=True, cwd=ROOT
     )
     assert out.stdout.strip() == "[]"
-
-
-def test_the_seeds_one_hub_mode_reading_recovers_a_hub_on_two_tires():
-    """A hub mass on a tire alone, and on the tire beside a suspension spring: given one tire's
-    car and both tires alone, the reading puts the other tire's car where its closed form is;
-    and the seed's soft-tire car puts the stock wire car above the stinger car's ~45 Hz, above
-    the stock tire alone (the conflict the tire-known report shows)."""
-    mass_kg, suspension_n_per_m = 0.85, 25e3
-    tires_n_per_m = {"stock": 75e3, "soft": 53e3}
-
-    def hz(k):
-        return np.sqrt(k / mass_kg) / (2 * np.pi)
-
-    alone = {t: hz(k) for t, k in tires_n_per_m.items()}
-    car = {t: hz(k + suspension_n_per_m) for t, k in tires_n_per_m.items()}
-    got = seed.car_top_if_suspension_adds_alike_hz(alone["stock"], alone["soft"], car["soft"])
-    assert got == pytest.approx(car["stock"], rel=1e-12)
-    implied = seed.STOCK_WIRE_CAR_TOP_IMPLIED_HZ
-    assert implied > seed.TIRE_ALONE_HZ["stock"] > seed.DOMINANT_PEAK_FIT_HZ

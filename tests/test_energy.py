@@ -8,7 +8,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from rig.energy import PARTS, SIDES, element_matrices, line_budgets, mode_energies, part_of
+from rig.energy import (
+    PARTS,
+    SIDES,
+    element_matrices,
+    kinetic_energy_by_body,
+    line_budgets,
+    mode_energies,
+    part_of,
+)
 from rig.errors import ConfigError
 from rig.model.build import settled_data
 
@@ -98,13 +106,40 @@ def test_a_chains_strain_energy_splits_between_corner_and_rig_as_its_closed_form
     # The kinetic energy splits as the shape's squares: x1^2 / (x1^2 + x2^2) in the first body.
     for mode, ratio in ((low, golden), (high, 1 - golden)):
         assert mode.kinetic_by_body["body 1"] == pytest.approx(1 / (1 + ratio**2), rel=1e-6)
-        assert sum(mode.kinetic_by_body.values()) == pytest.approx(1.0)
+        assert mode.kinetic_by_body["body 2"] == pytest.approx(ratio**2 / (1 + ratio**2), rel=1e-6)
     # The report row carries the same split, rounded as reports print it.
     row, corner_low = low.row(largest=1), low.strain_by_side()["corner"]
     assert row["corner"] == pytest.approx(corner_low, abs=5e-4)
     assert row["rig"] == pytest.approx(1 - corner_low, abs=5e-4) and row["tire"] == 0.0
     assert row["frequency_hz"] == pytest.approx(low.frequency_hz, abs=5e-4)
     assert len(row["largest"]) == 1
+
+
+def test_the_bodies_kinetic_energies_add_up_to_the_mass_matrixs():
+    """A tilted hinge carrying a body with products of inertia, and a slide on it carrying
+    another: for any velocity the bodies' kinetic energies sum to ``v^H M v / 2`` with MuJoCo's
+    own mass matrix, rotations included (the inertia turned from its principal frame)."""
+    m = mujoco.MjModel.from_xml_string(
+        """<mujoco><option gravity="0 0 0"/><worldbody>
+        <body name="arm" pos="0 0 0.1" euler="10 20 30">
+          <joint type="hinge" axis="0.3 0.4 0.87"/>
+          <inertial pos="0.05 0.01 0" mass="0.4" fullinertia="0.004 0.003 0.002 0.0005 -0.0003 0.0002"/>
+          <body name="slider" pos="0.1 0 0">
+            <joint type="slide" axis="0 0.6 0.8"/>
+            <inertial pos="0.02 0 0.01" mass="0.2" fullinertia="0.001 0.002 0.0015 0.0002 0 -0.0001"/>
+          </body>
+        </body></worldbody></mujoco>"""
+    )
+    d = mujoco.MjData(m)
+    d.qpos[:] = [0.4, 0.01]
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    for v in (np.array([1.0, 0.0]), np.array([0.3, -2.0]), np.array([1.0 + 0.5j, 0.2 - 1.0j])):
+        by_body = kinetic_energy_by_body(m, d, v)
+        assert set(by_body) == {"arm", "slider"}
+        assert sum(by_body.values()) == pytest.approx(0.5 * np.real(v.conj() @ M @ v), rel=1e-9)
+    assert set(kinetic_energy_by_body(m, d, v, skip=("slid",))) == {"arm"}
 
 
 def test_every_part_is_on_one_side():

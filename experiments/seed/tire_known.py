@@ -305,24 +305,25 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     t.add(
         "assembled peaks 10-20 Hz (Hz)", listed(ARM_PEAKS_HZ), "assembled_peaks_10_20_hz", or_none
     )
+    soft_car = SOFT_CAR["peaks_measured_hz"][-1]
     implied = STOCK_WIRE_CAR_TOP_IMPLIED_HZ
     t.add(
         "stock-tire car's top, wire (Hz)",
-        f"{implied:.1f} (implied)",
+        f"> {soft_car:g} (Fig 109); {implied:.1f} on one reading",
         "stock_car_top_hz",
         r2,
-        "what the soft-tire car implies if the suspension adds alike to both tires; conflicts "
-        "with the stinger car's (notes)",
+        "the reading: one hub mode per car, the same suspension under both tires, equal masses "
+        "(notes)",
     )
     t.add(
         "stock-tire car's top above its tire alone, wire (Hz)",
-        f"{implied - TIRE_ALONE_HZ['stock']:.1f} (implied)",
+        f"{implied - TIRE_ALONE_HZ['stock']:.1f} on that reading",
         "stock_car_top_above_tire_alone_hz",
         r2,
     )
     t.add(
         "soft-tire car's top above its tire alone (Hz)",
-        round(SOFT_CAR["peaks_measured_hz"][-1] - TIRE_ALONE_HZ["soft"], 2),
+        round(soft_car - TIRE_ALONE_HZ["soft"], 2),
         "soft_car_top_above_tire_alone_hz",
         r2,
     )
@@ -389,24 +390,31 @@ def report_rows(summary: dict, lin: dict, measured: bool) -> list[tuple]:
     return t.rows
 
 
-def conflict_note() -> str:
-    """Where the seed's rows on the tire's top in the car disagree, and which one the twin fits."""
+def conflict_note(summary: dict) -> str:
+    """Where the seed's rows on the tire's top in the car disagree on the one-hub-mode reading
+    (`rig.seed.car_top_if_suspension_adds_alike_hz`), and what the twin, which fits the stinger
+    car's top, does to each tire's top (``summary``: the linear twin's)."""
     soft_car, soft, stock = (
         SOFT_CAR["peaks_measured_hz"][-1],
         TIRE_ALONE_HZ["soft"],
         TIRE_ALONE_HZ["stock"],
     )
     return (
-        f"The seed's rows conflict on what the suspension does to the tire's top. Its soft-tire "
-        f"car tops at {soft_car:g} Hz, {soft_car - soft:.1f} Hz above the soft tire alone "
-        f"({soft:g} Hz); a suspension adding the same stiffness per hub mass to both tires "
-        f"(`rig.seed.car_top_if_suspension_adds_alike_hz`) would put the stock-tire wire car at "
-        f"{STOCK_WIRE_CAR_TOP_IMPLIED_HZ:.1f} Hz (Fig 109 shows it above the soft car and gives no "
-        f"number), while the stinger car tops near {DOMINANT_PEAK_HZ:g} Hz (Figs 75-78), below "
-        f"the stock tire alone's {stock:g} Hz. The twin's calibration fits the stinger car's top "
-        f"({DOMINANT_PEAK_FIT_HZ:g} Hz, experiments/calibration/calibrate.py), so the suspension "
-        "it fits holds the tire's top down on both tires, and the soft car's rise above its tire "
-        "is the row it does not meet (the rows above)."
+        f"The seed's rows disagree on what the suspension does to the tire's top, if each car's "
+        f"top is one hub mode on the tire and the suspension (`rig.seed."
+        f"car_top_if_suspension_adds_alike_hz`). Its soft-tire wire car tops at {soft_car:g} Hz, "
+        f"{soft_car - soft:.1f} Hz above the soft tire alone ({soft:g} Hz), so the suspension "
+        f"stiffens the hub; the same suspension would put the stock-tire wire car above "
+        f"{soft_car:g} Hz, at {STOCK_WIRE_CAR_TOP_IMPLIED_HZ:.1f} Hz if the tire-alone test "
+        f"shakes the car's hub mass (the seed prints no number for it and calls the two wire cars "
+        f"very similar, the soft one slightly lower, Fig 109). Its stinger car tops near "
+        f"{DOMINANT_PEAK_HZ:g} Hz (Fig 76), below the stock tire alone's {stock:g} Hz, and the seed "
+        f'puts that band down to "a combination of tire and control arm dynamics" (Figs 94-98), '
+        f"not one hub mode. The twin's calibration fits the stinger car's top "
+        f"({DOMINANT_PEAK_FIT_HZ:g} Hz, experiments/calibration/calibrate.py); its wire cars' tops "
+        f"sit {summary['stock_car_top_above_tire_alone_hz']:+.2f} Hz (stock) and "
+        f"{summary['soft_car_top_above_tire_alone_hz']:+.2f} Hz (soft) from their tires alone "
+        f"(linear twin), against the seed's {soft_car - soft:+.1f} Hz for the soft one."
     )
 
 
@@ -459,7 +467,7 @@ def main(argv=None) -> int:
         f"The tires alone are wire-preloaded to the tire load of the wire-driven car ({rig.matched_preload_n('stock'):.2f} N "
         f"stock, {rig.matched_preload_n('soft'):.2f} N soft, less the wheel's weight), which includes the wire's pretension: "
         "a tire tested at another preload decouples wrongly (seed/preload.py).\n\n"
-        + conflict_note()
+        + conflict_note(runs["linear"][1])
     )
     return finish_study(
         args.out,
