@@ -28,10 +28,11 @@ def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
 
 @pytest.mark.parametrize("stinger", ["short", "plastic"])
 def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(stinger):
-    """The edited car carries each hinge pin's give as a slide joint with its spring, the foam's
-    radial springs at the searched half spacing, a thin stinger only where the stinger is steel,
-    and the arms at their sections (times the factor of those the search scales); it settles at
-    a pose near the unedited car's."""
+    """The edited car carries each hinge pin's give as a slide joint with its spring and its lugs'
+    opposite give as turns about the pin's middle (the upper arm's yaw in series with its in-plane
+    bend), the foam's radial springs at the searched half spacing, a thin stinger only where the
+    stinger is steel, and the arms at their sections (times the factor of those the search
+    scales); it settles at a pose near the unedited car's."""
     ct = load_study("investigations/corner_triplet.py")
     p = dict(ct.SEARCHED)
     m, d = ct.variant(p, stinger=stinger)
@@ -39,6 +40,15 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
         j = m.joint(f"corner/{name}")
         assert int(j.type[0]) == 2  # slide
         assert j.id >= 0 and m.jnt_stiffness[j.id] == pytest.approx(p[name])
+    # The lugs' opposite give turns the arm about the pin's middle: k a^2 with a the half spacing
+    # of corner.xml's front and back pivot sites.
+    for name, (arm, give, _) in ct.LUG_TURNS.items():
+        j = m.joint(f"corner/{name}")
+        assert int(j.type[0]) == 3  # hinge
+        front = m.site(f"corner/{arm}_pivot_front").pos
+        back = m.site(f"corner/{arm}_pivot_back").pos
+        half = float(np.linalg.norm(front - back)) / 2
+        assert m.jnt_stiffness[j.id] == pytest.approx(p[give] * half**2, rel=0.01)
     for side, sign in (("left", 1), ("right", -1)):
         assert m.site(f"tire/axle_{side}").pos[1] == pytest.approx(
             sign * p["radial_half_spacing_m"]
@@ -55,7 +65,11 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
     for family, k in section_joint_stiffness().items():
         joint = family.removeprefix("corner/")
         searched = p[f"{joint}_factor"] if joint in ct.SCALED_ARM_JOINTS else 1.0
-        assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(k * searched)
+        expected = k * searched
+        if joint == "uca_bend_inplane":  # in series with the upper lugs' yaw
+            yaw = ct.lug_turn_stiffness("uca", p["uca_bush_lateral"])
+            expected = expected * yaw / (expected + yaw)
+        assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(expected)
     # The hub settles within a millimetre of the committed car's (the bushes carry the static
     # load through a small give, not a collapse).
     hub = m.sensor("tire/pos:hub").adr[0]
@@ -138,14 +152,68 @@ def test_the_mode_cost_asks_for_three_corner_modes_at_the_triplet():
     assert ct.mode_cost([mode(6.0)] + exact) == pytest.approx(0.0)
     tire_owned = [mode(ct.ARM_PEAKS_HZ[0], corner=0.2)] + exact[1:]
     assert ct.mode_cost(tire_owned) == pytest.approx(10 * (ct.CORNER_SHARE - 0.2) ** 2)
-    assert ct.mode_cost(exact[:2]) == pytest.approx(5.0)
+    assert ct.mode_cost(exact[:2]) == pytest.approx(ct.MISS_COST)
+    # Whichever target is left without a mode costs a miss, and a mode far from every target
+    # costs no more than a miss: it is not forced onto a target.
+    assert ct.mode_cost(exact[1:]) == pytest.approx(ct.MISS_COST)
+    assert ct.mode_cost([mode(6.0)] + exact[1:]) == pytest.approx(ct.MISS_COST)
+    assert ct.mode_cost([]) == pytest.approx(3 * ct.MISS_COST)
+    # Near a target, the distance is the log squared.
+    off = [mode(ct.ARM_PEAKS_HZ[0] * 1.02)] + exact[1:]
+    assert ct.mode_cost(off) == pytest.approx(100 * np.log(1.02) ** 2)
 
 
-def test_the_command_refuses_a_level_it_cannot_drive_and_a_start_it_does_not_search(tmp_path):
+def test_the_peak_cost_matches_peaks_in_order_and_charges_a_peak_without_a_corner_mode():
+    """Two peaks at the triplet's upper two cost one miss; a peak whose mode is the tire's costs
+    its shortfall; a peak with no mode within 5 % costs the whole shortfall."""
     ct = load_study("investigations/corner_triplet.py")
-    with pytest.raises(SystemExit):
-        ct.main(["--out", str(tmp_path / "a"), "--level", "-1"])
+    modes = [{"frequency_hz": f, "corner": 0.9} for f in ct.ARM_PEAKS_HZ]
+    upper = {"peaks_hz": list(ct.ARM_PEAKS_HZ[1:]), "modes": modes}
+    assert ct.cost(upper) == pytest.approx(ct.MISS_COST)
+    tire = [dict(modes[0], corner=0.3)] + modes[1:]
+    full = {"peaks_hz": list(ct.ARM_PEAKS_HZ), "modes": tire}
+    assert ct.cost(full) == pytest.approx(10 * (ct.CORNER_SHARE - 0.3) ** 2)
+    alone = {"peaks_hz": list(ct.ARM_PEAKS_HZ), "modes": modes[1:]}
+    assert ct.cost(alone) == pytest.approx(10 * ct.CORNER_SHARE**2)
+
+
+def test_the_command_refuses_a_level_it_cannot_drive_and_a_start_it_does_not_search(
+    tmp_path, capsys
+):
+    """Bad input stops before the search, with a message naming the option."""
+    ct = load_study("investigations/corner_triplet.py")
+
+    def refused(*argv) -> str:
+        with pytest.raises(SystemExit):
+            ct.main(["--out", str(tmp_path / "out"), *argv])
+        return capsys.readouterr().err
+
+    assert "--level must be a positive number" in refused("--level", "-1")
+    assert "not allowed with argument" in refused("--stuck", "--level", "3")
     start = tmp_path / "summary.json"
     start.write_text('{"search": {"best": {"parameters": {"not_a_part": 1.0}}}}')
-    with pytest.raises(SystemExit):
-        ct.main(["--out", str(tmp_path / "b"), "--start", str(start)])
+    assert "unknown parameters ['not_a_part']" in refused("--start", str(start))
+    start.write_text('{"search": {"best": {"parameters": {"tierod_n_per_m": 0}}}}')
+    assert "values must be positive numbers" in refused("--start", str(start))
+    start.write_text('{"cases": {}}')
+    assert "not a corner_triplet summary" in refused("--start", str(start))
+    start.write_text("{")
+    assert "cannot read it as JSON" in refused("--start", str(start))
+
+
+def test_the_triplet_lines_loss_is_read_off_the_line_budgets():
+    """At a level, each of the triplet's lines reports its largest loss shares, as
+    `rig.energy.line_budgets` gives them, largest first; in the stuck limit there is no level to
+    read them at."""
+    from rig.energy import line_budgets
+
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    fit = ct.Fit(ct.STATED_LEVEL_N, tread_loss=True)
+    got = ct.triplet_line_losses(p, fit, largest=2)
+    assert list(got) == [f"{f:g}_hz" for f in ct.ARM_PEAKS_HZ]
+    m, _ = ct.variant(p, fit=fit)
+    budget = line_budgets(m, level_n=fit.level_n, frequency_hz=[ct.ARM_PEAKS_HZ[1]])[0]
+    top = sorted(budget.loss_by_part.items(), key=lambda kv: -kv[1])[:2]
+    assert got[f"{ct.ARM_PEAKS_HZ[1]:g}_hz"] == {k: round(v, 3) for k, v in top}
+    assert ct.triplet_line_losses(p, ct.STUCK) is None

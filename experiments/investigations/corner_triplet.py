@@ -19,10 +19,12 @@ accompanying flexing of the control arms". Here, with the physical dissipation:
    the stuck limit (``--stuck``), the single bearing's presliding softened (`BEARING_FACTOR`) so
    the first vertical mode sits near the seed's 9 Hz hump, a stand-in for the bearing sliding at
    the test level (two bearings stick, and keep their stuck limit).
-2. **The freedoms searched** (`BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm float
-   along the pin and give sideways in its bushes (a slide joint each, with a linear spring: an
-   effective stiffness whose origin, a pin's clearance, the bush's contact or the bulkhead's
-   lugs, is not modelled; it stays the same at every level); the steering linkage (tie rod to the
+2. **The freedoms searched** (`PINS`, `BUSHES`, `SEARCHED`): each arm's hinge pin lets the arm
+   float along the pin, and its two lugs give sideways and across the pin, alike (a slide joint
+   each) or oppositely, which turns the arm about the pin's middle (yaw and pitch, the same lugs'
+   stiffness times the half spacing squared: `LUG_TURNS`); linear springs, an effective
+   stiffness whose origin, a pin's clearance, the bush's contact or the bulkhead's lugs'
+   bending, is not modelled, the same at every level; the steering linkage (tie rod to the
    servo); the tread's fore-aft and lateral stiffness; the lower arm's twist and bend and the
    upper arm's in-plane bend, as factors on their sections; the foam's radial springs'
    spacing, at the contact patch's radius of gyration across its width, inside what a 40-90 mm
@@ -66,7 +68,7 @@ from scipy.optimize import minimize
 import rig
 from fbs.peaks import find_peaks
 from rig.calibration import Calibration
-from rig.energy import mode_energies
+from rig.energy import line_budgets, mode_energies
 from rig.errors import ModelDataError
 from rig.measure.linear import measured_frf
 from rig.measure.quasilinear import quasilinear_frf, quasilinear_modes
@@ -76,6 +78,7 @@ from rig.model.friction import iwan_in, iwan_prefixes, iwan_tendons
 from rig.seed import (
     ARM_PEAKS_HZ,
     DOMINANT_PEAK_FIT_HZ,
+    DOMINANT_PEAK_HZ,
     FIRST_VERTICAL_HZ,
     SOFT_CAR,
     STIFF_SPRING_N_PER_M,
@@ -87,12 +90,36 @@ from rig.study.report import write_summary
 
 #: The lower and upper pivot axes (corner.xml): pitched 12 degrees (anti-dive).
 PIVOT_AXIS = (0.9781, 0.0, 0.2079)
-#: Each hinge pin's give: (arm body, the pin's middle, the direction), corner frame.
+#: Perpendicular to the pins in the arms' vertical plane, and sideways.
+PIN_NORMAL_AXIS = (-0.2079, 0.0, 0.9781)
+LATERAL_AXIS = (0.0, 1.0, 0.0)
+#: Each arm's hinge pin: (arm body, the pin's middle, half the distance between its two lugs,
+#: corner frame; the lugs at corner.xml's front and back pivot sites, 65.4 / 53.2 mm apart).
+PINS = {
+    "lca": ("corner/lca_inner", (0.0, -0.150, 0.045), 0.0327),
+    "uca": ("corner/uca", (0.0, -0.128, 0.1155), 0.0266),
+}
+#: Each pin's give: the arm floats along the pin (its lugs' faces), and both lugs give alike
+#: sideways and across the pin (a slide joint each, the searched stiffness the two lugs' sum),
+#: or in opposite directions, which turns the arm about the pin's middle, yawing with the
+#: sideways give and pitching with the give across: the same lugs' stiffness times the half
+#: spacing squared (a hinge each, not searched). The upper arm's body has no freedom left for a
+#: yaw hinge: its in-plane bend joint sits at the pin's middle, so the lugs' yaw goes in series
+#: with it (`fixed_parts`).
 BUSHES = {
-    "lca_bush_float": ("corner/lca_inner", (0.0, -0.150, 0.045), PIVOT_AXIS),
-    "lca_bush_lateral": ("corner/lca_inner", (0.0, -0.150, 0.045), (0.0, 1.0, 0.0)),
-    "uca_bush_float": ("corner/uca", (0.0, -0.128, 0.1155), PIVOT_AXIS),
-    "uca_bush_lateral": ("corner/uca", (0.0, -0.128, 0.1155), (0.0, 1.0, 0.0)),
+    f"{arm}_bush_{give}": (arm, axis)
+    for arm in PINS
+    for give, axis in (
+        ("float", PIVOT_AXIS),
+        ("lateral", LATERAL_AXIS),
+        ("vertical", PIN_NORMAL_AXIS),
+    )
+}
+#: The turns the lugs' opposite give makes: (hinge name, arm, the give it comes from, axis).
+LUG_TURNS = {
+    "lca_bush_yaw": ("lca", "lca_bush_lateral", PIN_NORMAL_AXIS),
+    "lca_bush_pitch": ("lca", "lca_bush_vertical", LATERAL_AXIS),
+    "uca_bush_pitch": ("uca", "uca_bush_vertical", LATERAL_AXIS),
 }
 #: A bush's damping as a fraction of its stiffness (s): light, a plastic part's.
 BUSH_DAMPING_S = 1e-5
@@ -113,9 +140,9 @@ BEARING_FACTOR = 0.1
 #: The rig's stand-ins x this (a pillow block's ball contacts, a bolted bulkhead).
 RIG_FACTOR = 100.0
 #: The tread's loss, as a loss factor at `TREAD_LOSS_REFERENCE_HZ` (its dashpots set to
-#: eta k / omega there): a polyurethane foam's, 0.2-0.4 in the band (the tire's own Maxwell branch
-#: loses about as much at its peak). The committed tread's 1 N s/m is 4 % at 6 Hz, which leaves
-#: the wheel's roll on its tread a lightly damped 5-6 Hz peak the seed's FRFs do not show.
+#: eta k / omega there): a polyurethane foam's, 0.2-0.4 in the band (chosen). The committed
+#: tread's dashpots are far lighter than that, which leaves the wheel's roll on its tread a
+#: lightly damped peak below the first hump that the seed's FRFs do not show.
 TREAD_LOSS_FACTOR = 0.3
 TREAD_LOSS_REFERENCE_HZ = 6.0
 #: The search's first simplex: each log-parameter stepped by this (about 22 %).
@@ -125,18 +152,20 @@ SIMPLEX_LOG_STEP = 0.2
 #: committed tread and on three arm joints' sections, the radial springs' spacing (m). The start
 #: is the best point of earlier searches, so a run refines it.
 SEARCHED = {
-    "lca_bush_float": 823.9,
-    "uca_bush_float": 7217.0,
-    "lca_bush_lateral": 18820.0,
-    "uca_bush_lateral": 1319.0,
-    "tierod_n_per_m": 8364.0,
-    "tread_x_factor": 1.0,
-    "tread_y_factor": 0.1432,
-    "lca_twist_factor": 0.2803,
-    "lca_bend_factor": 0.9998,
-    "uca_bend_inplane_factor": 0.9999,
-    "radial_half_spacing_m": 0.01213,
-    "seal_breakaway_n": 0.8,
+    "lca_bush_float": 1913.7,
+    "uca_bush_float": 34516,
+    "lca_bush_lateral": 45795,
+    "uca_bush_lateral": 3084.2,
+    "lca_bush_vertical": 12518,
+    "uca_bush_vertical": 31979,
+    "tierod_n_per_m": 7347.6,
+    "tread_x_factor": 0.93886,
+    "tread_y_factor": 0.070809,
+    "lca_twist_factor": 0.14051,
+    "lca_bend_factor": 3.0364,
+    "uca_bend_inplane_factor": 0.08036,
+    "radial_half_spacing_m": 0.01204,
+    "seal_breakaway_n": 0.63343,
 }
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
@@ -184,14 +213,20 @@ def variant_edit(
     is several times a bare 2 mm rod's, so it holds more than the rod)."""
 
     def edit(spec: mujoco.MjSpec) -> None:
-        for name, (body, pos, axis) in BUSHES.items():
+        def add(name: str, arm: str, kind, axis, stiffness: float) -> None:
+            body, pos, _ = PINS[arm]
             j = spec.body(body).add_joint()
             j.name = f"corner/{name}"
-            j.type = mujoco.mjtJoint.mjJNT_SLIDE
+            j.type = kind
             j.pos = list(pos)
             j.axis = list(axis)
-            j.stiffness = [bushes[name], 0.0, 0.0]
-            j.damping = [bushes[name] * BUSH_DAMPING_S, 0.0, 0.0]
+            j.stiffness = [stiffness, 0.0, 0.0]
+            j.damping = [stiffness * BUSH_DAMPING_S, 0.0, 0.0]
+
+        for name, (arm, axis) in BUSHES.items():
+            add(name, arm, mujoco.mjtJoint.mjJNT_SLIDE, axis, bushes[name])
+        for name, (arm, give, axis) in LUG_TURNS.items():
+            add(name, arm, mujoco.mjtJoint.mjJNT_HINGE, axis, lug_turn_stiffness(arm, bushes[give]))
         for side, sign in (("left", 1.0), ("right", -1.0)):
             y = sign * radial_half_spacing_m
             if not has_tire:
@@ -210,6 +245,13 @@ def variant_edit(
                 tendon.damping = [k * loss_s, 0.0, 0.0]
 
     return edit
+
+
+def lug_turn_stiffness(arm: str, give_n_per_m: float) -> float:
+    """The arm's turn about its pin's middle when its two lugs give oppositely (N m/rad): each
+    lug half the pair's ``give_n_per_m``, at half the lugs' spacing from the middle."""
+    half_spacing_m = PINS[arm][2]
+    return give_n_per_m * half_spacing_m**2
 
 
 def _named(element, name: str):
@@ -243,7 +285,10 @@ def fixed_parts(
                 m.tendon_damping[t] = TREAD_LOSS_FACTOR * m.tendon_stiffness[t] / omega
     for joint in SCALED_ARM_JOINTS:
         m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"])
-    return m
+    # The upper pin's lugs yawing, in series with the upper arm's in-plane bend at the pin's middle.
+    bend = m.jnt_stiffness[m.joint("corner/uca_bend_inplane").id]
+    yaw = lug_turn_stiffness("uca", p["uca_bush_lateral"])
+    return stiffened(m, d, "corner/uca_bend_inplane", yaw / (bend + yaw))
 
 
 def variant(
@@ -400,7 +445,7 @@ def at_levels(
     function), with the bearing not softened: the friction softens it, at its level."""
     out = {}
     for stinger in stingers:
-        m, d = variant(p, stinger=stinger, fit=Fit(levels_n[0], tread_loss))
+        m, d = variant(p, stinger=stinger, fit=Fit(tread_loss=tread_loss), soften_bearing=False)
         for level in levels_n:
             q = quasilinear_frf(m, level_n=level, frequency_hz=LEVEL_HZ, outputs=["hub:z"], data=d)
             peaks = find_peaks(LEVEL_HZ, np.abs(q.frf.H[:, 0, 0]), min_prominence_db=PROMINENCE_DB)
@@ -408,9 +453,9 @@ def at_levels(
     return out
 
 
-#: The stated level the at-level search fits at (N of coil drive): below the 1.2 N the ringing tire
-#: carries on the road plate near its peak (`rig.measure.readout.check_tire_on_road`, stop 34),
-#: with a margin; the seed does not print its level.
+#: The stated level the at-level search fits at (N of coil drive), chosen with a margin below the
+#: largest drive the ringing tire carries on the road plate near its peak (above it a test stops:
+#: `rig.measure.readout.check_tire_on_road`); the seed does not print its level.
 STATED_LEVEL_N = 0.8
 #: The line whose friction amplitudes the at-level modes are taken at: the triplet's middle.
 MODE_LINE_HZ = ARM_PEAKS_HZ[1]
@@ -442,7 +487,8 @@ def measure_at_level(m, d, level_n: float) -> dict:
     """What a stepped sine at ``level_n`` measures (quasi-linear twin): the hub z peaks in 10-20 Hz
     and in 5-25 Hz, and the first hump, the sprung mass's largest response in `HUMP_BAND_HZ`; and
     the modes in 5-30 Hz of the twin equivalent at that level on the triplet's middle line, with
-    their strain shares."""
+    their strain shares (their damping ratios leave the friction's loss out: the equivalent twin
+    carries only its in-phase stiffness)."""
     q = quasilinear_frf(
         m, level_n=level_n, frequency_hz=LEVEL_HZ, outputs=["hub:z", "sprung:z"], data=d
     )
@@ -459,19 +505,41 @@ def measure_at_level(m, d, level_n: float) -> dict:
     }
 
 
-def mode_cost(modes: list[dict]) -> float:
-    """The best ordered choice of three modes for the triplet: each one's distance (log, squared)
-    and its shortfall from `CORNER_SHARE` of corner strain; a target without a mode costs as a
-    peak missing does. Smooth in the parameters where the peaks are not (a peak can vanish into
-    its neighbour), so it leads the search to a third corner mode."""
-    best = 5.0 * 3
-    for combo in itertools.combinations(modes, min(3, len(modes))):
-        c = 5.0 * (3 - len(combo))
-        for q, t in zip(combo, ARM_PEAKS_HZ):
-            c += 100 * math.log(q["frequency_hz"] / t) ** 2
-            c += 10 * max(0.0, CORNER_SHARE - q["corner"]) ** 2
-        best = min(best, c)
+#: What a target of the triplet left without a peak (or a mode) costs; a matched one never costs
+#: more.
+MISS_COST = 5.0
+
+
+def triplet_cost(frequencies_hz: list[float], penalty) -> float:
+    """The best match of ``frequencies_hz`` to the triplet's targets, in order (the lowest matched
+    one to the lowest matched target), any target left unmatched: a matched pair costs its
+    distance (100 log^2) and ``penalty(i)`` of its item, at most `MISS_COST`; an unmatched target
+    `MISS_COST`."""
+    order = sorted(range(len(frequencies_hz)), key=frequencies_hz.__getitem__)
+    best = MISS_COST * len(ARM_PEAKS_HZ)
+    for k in range(1, min(len(ARM_PEAKS_HZ), len(order)) + 1):
+        for targets in itertools.combinations(ARM_PEAKS_HZ, k):
+            for items in itertools.combinations(order, k):
+                c = MISS_COST * (len(ARM_PEAKS_HZ) - k)
+                for i, t in zip(items, targets):
+                    distance = 100 * math.log(frequencies_hz[i] / t) ** 2
+                    c += min(MISS_COST, distance + penalty(i))
+                best = min(best, c)
     return best
+
+
+def share_shortfall(share: float) -> float:
+    """The cost of a mode's corner strain share below `CORNER_SHARE`."""
+    return 10 * max(0.0, CORNER_SHARE - share) ** 2
+
+
+def mode_cost(modes: list[dict]) -> float:
+    """`triplet_cost` of the modes, each also costing its shortfall of corner strain: smooth in
+    the parameters where the peaks are not (a peak can vanish into its neighbour), so it leads
+    the search to a third corner mode."""
+    return triplet_cost(
+        [q["frequency_hz"] for q in modes], lambda i: share_shortfall(modes[i]["corner"])
+    )
 
 
 def cost_at_level(result: dict) -> float:
@@ -491,20 +559,15 @@ def mode_at(modes: list[dict], f: float) -> dict | None:
 
 
 def cost(result: dict) -> float:
-    """Distance of the peaks from the triplet (log, squared), 5 per missing peak, and the
-    shortfall of each matched peak's mode from `CORNER_SHARE` of corner strain."""
-    peaks = result["peaks_hz"]
-    if not peaks:
-        return 15.0
-    best = math.inf
-    for combo in itertools.permutations(peaks, min(3, len(peaks))):
-        c = sum(100 * math.log(p / t) ** 2 for p, t in zip(combo, ARM_PEAKS_HZ))
-        c += 5.0 * (3 - len(combo))
-        for p in combo:
-            q = mode_at(result["modes"], p)
-            c += 10 * max(0.0, CORNER_SHARE - (q["corner"] if q else 0.0)) ** 2
-        best = min(best, c)
-    return best
+    """`triplet_cost` of the hub peaks, each also costing its mode's shortfall of corner strain
+    (`mode_at`; a peak without a mode of its own, none)."""
+    peaks, modes = result["peaks_hz"], result["modes"]
+
+    def penalty(i: int) -> float:
+        q = mode_at(modes, peaks[i])
+        return share_shortfall(q["corner"] if q else 0.0)
+
+    return triplet_cost(peaks, penalty)
 
 
 def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
@@ -547,6 +610,20 @@ def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = 
     return {"best": trace[-1], "improvements": len(trace)}
 
 
+def triplet_line_losses(p: dict[str, float], fit: Fit, largest: int = 4) -> dict | None:
+    """Where a stepped sine at the fit's level loses its energy on each of the triplet's lines
+    (`rig.energy.line_budgets`, short stinger): the ``largest`` parts' shares, what damps the
+    modes there. None in the stuck limit (no level)."""
+    if fit.level_n is None:
+        return None
+    m, _ = variant(p, fit=fit)
+    out = {}
+    for budget in line_budgets(m, level_n=fit.level_n, frequency_hz=list(ARM_PEAKS_HZ)):
+        parts = sorted(budget.loss_by_part.items(), key=lambda kv: -kv[1])[:largest]
+        out[f"{budget.frequency_hz:g}_hz"] = {k: round(v, 3) for k, v in parts}
+    return out
+
+
 def evaluate(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
     found = search(evaluations, fit, start)
     p = found["best"]["parameters"]
@@ -573,6 +650,7 @@ def evaluate(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None 
         "cases": {name: measure(*variant(p, fit=fit, **kw), fit) for name, kw in cases.items()},
         "predictions": predictions(p, fit),
         "hub_peaks_at_level_5_25_hz": at_levels(p, tread_loss=fit.tread_loss),
+        "loss_at_triplet_lines": triplet_line_losses(p, fit),
     }
 
 
@@ -642,7 +720,8 @@ def report_rows(summary: dict) -> list[tuple]:
             ", ".join(f"{x:g}" for x in SOFT_CAR["peaks_measured_hz"]) + " Hz (Figs 111-114)",
             ", ".join(f"{x:.2f}" for x in pred["soft_tire_car_peaks_10_20_hz"])
             + f"; top {pred['soft_tire_car_top_hz']:.2f} Hz",
-            f"stock car's top {pred['car_top_hz']:.2f} Hz (seed {DOMINANT_PEAK_FIT_HZ:g}); "
+            f"stock car's top {pred['car_top_hz']:.2f} Hz (seed ~{DOMINANT_PEAK_HZ:g}, the "
+            f"calibration's target {DOMINANT_PEAK_FIT_HZ:g}); "
             "predicted (not searched)",
         )
     )
@@ -655,6 +734,16 @@ def report_rows(summary: dict) -> list[tuple]:
                 f"{q['median_deg']:.0f}",
                 f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on "
                 f"{100 * q['share_out_of_phase']:.0f} %; predicted (not searched)",
+            )
+        )
+    for line, parts in (summary.get("loss_at_triplet_lines") or {}).items():
+        rows.append(
+            (
+                f"loss per cycle at {line.removesuffix('_hz')} Hz, {summary['fixed']['level_n']:g} N: "
+                "largest parts",
+                "-",
+                ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()),
+                "what damps the band's modes at the level (rig.energy.line_budgets)",
             )
         )
     for key, peaks in summary["hub_peaks_at_level_5_25_hz"].items():
@@ -670,17 +759,43 @@ def report_rows(summary: dict) -> list[tuple]:
     return rows
 
 
+def read_start(parser, path: Path) -> dict[str, float]:
+    """The best point of an earlier run's summary.json, or a parser error saying what is wrong
+    with it: unreadable, not a summary of this search, a parameter it does not search, a value
+    that is not a positive number (the search moves log-parameters)."""
+    try:
+        start = json.loads(path.read_text())["search"]["best"]["parameters"]
+    except (OSError, ValueError) as e:
+        parser.error(f"--start {path}: cannot read it as JSON ({e})")
+    except (KeyError, TypeError):
+        parser.error(f"--start {path}: no search.best.parameters (not a corner_triplet summary)")
+    if not isinstance(start, dict):
+        parser.error(f"--start {path}: search.best.parameters is not a mapping")
+    unknown = set(start) - set(SEARCHED)
+    if unknown:
+        parser.error(f"--start: unknown parameters {sorted(unknown)}; searched: {list(SEARCHED)}")
+    bad = {
+        k: v
+        for k, v in start.items()
+        if not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0)
+    }
+    if bad:
+        parser.error(f"--start: values must be positive numbers, got {bad}")
+    return {k: float(v) for k, v in start.items()}
+
+
 def main(argv=None) -> int:
     parser = study_parser(__doc__, "corner_triplet", df_hz=None)
     parser.add_argument("--evaluations", type=int, default=150, help="search budget")
-    parser.add_argument(
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
         "--level",
         type=float,
-        default=STATED_LEVEL_N,
+        default=None,
         help="coil drive (N) the quasi-linear twin is fitted at, the tread at its foam's loss "
-        "(default %(default)s)",
+        f"(default {STATED_LEVEL_N:g})",
     )
-    parser.add_argument(
+    where.add_argument(
         "--stuck",
         action="store_true",
         help="fit the stuck limit instead, the single bearing softened, the tread as committed",
@@ -691,17 +806,11 @@ def main(argv=None) -> int:
     args = parse_study(parser, argv)
     if args.evaluations < len(SEARCHED) + 1:
         parser.error(f"--evaluations must be at least {len(SEARCHED) + 1} (the first simplex)")
-    if not (math.isfinite(args.level) and args.level > 0):
-        parser.error(f"--level must be a positive number of N, got {args.level}")
-    start = None
-    if args.start is not None:
-        start = json.loads(args.start.read_text())["search"]["best"]["parameters"]
-        unknown = set(start) - set(SEARCHED)
-        if unknown:
-            parser.error(
-                f"--start: unknown parameters {sorted(unknown)}; searched: {list(SEARCHED)}"
-            )
-    fit = STUCK if args.stuck else Fit(args.level, tread_loss=True)
+    level = STATED_LEVEL_N if args.level is None else args.level
+    if not (math.isfinite(level) and level > 0):
+        parser.error(f"--level must be a positive number of N, got {level}")
+    start = None if args.start is None else read_start(parser, args.start)
+    fit = STUCK if args.stuck else Fit(level, tread_loss=True)
     t0 = time.perf_counter()
     summary = evaluate(args.evaluations, fit, start)
     summary["wall_s"] = time.perf_counter() - t0
