@@ -48,9 +48,13 @@ def _springs(m: mujoco.MjModel) -> list[tuple[str, str, int]]:
     return out
 
 
-def stiffened(m: mujoco.MjModel, d: mujoco.MjData, family: str, factor: float) -> mujoco.MjModel:
+def stiffened(
+    m: mujoco.MjModel, d: mujoco.MjData, family: str, factor: float, *, keep_loss: bool = False
+) -> mujoco.MjModel:
     """A copy of ``m`` whose elements of ``family`` (`element_family`) are ``factor`` times as
-    stiff, each carrying at ``d``'s state the force it carried before."""
+    stiff, each carrying at ``d``'s state the force it carried before; ``keep_loss``: their
+    dampers scaled alike, so each keeps its loss factor (a part made softer of the same
+    material), where otherwise a softened spring keeps its dashpot and loses more per cycle."""
     if not np.isfinite(factor) or factor <= 0:
         raise ConfigError(f"a stiffness factor must be a positive number, not {factor!r}")
     out = copy.copy(m)
@@ -67,6 +71,9 @@ def stiffened(m: mujoco.MjModel, d: mujoco.MjData, family: str, factor: float) -
             q = rest.qpos[adr]
             out.qpos_spring[adr] = q - (q - m.qpos_spring[adr]) / factor
             out.jnt_stiffness[i] = m.jnt_stiffness[i] * factor
+            if keep_loss:
+                dof = m.jnt_dofadr[i]
+                out.dof_damping[dof] = m.dof_damping[dof] * factor
         else:
             length = rest.ten_length[i]
             lo, hi = m.tendon_lengthspring[i]
@@ -75,6 +82,8 @@ def stiffened(m: mujoco.MjModel, d: mujoco.MjData, family: str, factor: float) -
             if length < lo:
                 out.tendon_lengthspring[i, 0] = length - (length - lo) / factor
             out.tendon_stiffness[i] = m.tendon_stiffness[i] * factor
+            if keep_loss:
+                out.tendon_damping[i] = m.tendon_damping[i] * factor
     if not found:
         raise ConfigError(f"no spring of the family {family!r} in this model")
     return out

@@ -70,11 +70,17 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
             yaw = ct.lug_turn_stiffness("uca", p["uca_bush_lateral"])
             expected = expected * yaw / (expected + yaw)
         assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(expected)
+        # Softer or stiffer, each arm joint keeps the committed joint's loss factor.
+        j, jc = m.joint(family).id, committed.joint(family).id
+        assert m.dof_damping[m.jnt_dofadr[j]] / m.jnt_stiffness[j] == pytest.approx(
+            committed.dof_damping[committed.jnt_dofadr[jc]] / committed.jnt_stiffness[jc]
+        )
     # The hub settles within a millimetre of the committed car's (the bushes carry the static
-    # load through a small give, not a collapse).
+    # load through a small give, not a collapse), as the search requires of every point.
     hub = m.sensor("tire/pos:hub").adr[0]
     ref = settled_data(committed)
-    assert np.abs(d.sensordata[hub : hub + 3] - ref.sensordata[hub : hub + 3]).max() < 1e-3
+    sag = np.abs(d.sensordata[hub : hub + 3] - ref.sensordata[hub : hub + 3]).max()
+    assert sag == pytest.approx(ct.hub_sag_m(m, d, stinger)) and sag < ct.SAG_LIMIT_M == 1e-3
 
 
 def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():

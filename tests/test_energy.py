@@ -256,3 +256,34 @@ def test_a_stiffer_element_moves_the_chains_modes_as_the_closed_form_says():
     np.testing.assert_allclose(d2.qfrc_passive, d.qfrc_passive, rtol=1e-12, atol=1e-12)
     with pytest.raises(ConfigError, match="no spring"):
         stiffened(m, d, "wire", 1.2)
+
+
+def test_a_softened_element_keeps_its_loss_factor_only_when_asked():
+    """``keep_loss`` scales a joint's and a tendon's dashpot with its spring, so the loss factor
+    c omega / k stays; without it the dashpot stays and the softer element loses more."""
+    from rig.sensitivity import stiffened
+
+    m = mujoco.MjModel.from_xml_string(
+        """<mujoco><option gravity="0 0 0"/><worldbody>
+        <body><joint name="corner/lca_twist" type="hinge" stiffness="10" damping="0.02"/>
+        <geom size=".01" mass="0.1"/></body>
+        <body><joint name="free_end" type="slide"/><geom size=".01" mass="0.1"/></body>
+        </worldbody><tendon><fixed name="corner/tierod" stiffness="3000" damping="2">
+        <joint joint="free_end" coef="1"/></fixed></tendon></mujoco>"""
+    )
+    d = mujoco.MjData(m)
+    for family, kind in (("corner/lca_twist", "joint"), ("corner/tierod", "tendon")):
+        kept = stiffened(m, d, family, 0.25, keep_loss=True)
+        plain = stiffened(m, d, family, 0.25)
+        if kind == "joint":
+            j = m.joint(family).id
+            k, c = m.jnt_stiffness[j], m.dof_damping[m.jnt_dofadr[j]]
+            got = [(x.jnt_stiffness[j], x.dof_damping[x.jnt_dofadr[j]]) for x in (kept, plain)]
+        else:
+            t = m.tendon(family).id
+            k, c = m.tendon_stiffness[t], m.tendon_damping[t]
+            got = [(x.tendon_stiffness[t], x.tendon_damping[t]) for x in (kept, plain)]
+        (k_kept, c_kept), (k_plain, c_plain) = got
+        assert k_kept == k_plain == pytest.approx(0.25 * k)
+        assert c_kept / k_kept == pytest.approx(c / k)
+        assert c_plain == pytest.approx(c)

@@ -38,7 +38,9 @@ accompanying flexing of the control arms". Here, with the physical dissipation:
    measures there) and the modes of the twin equivalent at that level on the triplet's middle
    line (`equivalent_at_level`); three of those modes near the triplet and corner-owned
    (`mode_cost`: smooth where a peak can vanish into its neighbour); and the sprung mass's first
-   hump near 9 Hz. Nelder-Mead on the log-parameters from a fixed start (deterministic).
+   hump near 9 Hz. Nelder-Mead on the log-parameters from a fixed start (deterministic); a
+   point whose settled hub stands more than `SAG_LIMIT_M` from the committed car's, on any
+   stinger, is refused (the pins' give must carry the corner's weight).
 
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
 stingers and with two bearings, and the diagnostics it was not searched for (`predictions`):
@@ -53,6 +55,7 @@ doing the softening). A few minutes per hundred evaluations.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -152,20 +155,20 @@ SIMPLEX_LOG_STEP = 0.2
 #: committed tread and on three arm joints' sections, the radial springs' spacing (m). The start
 #: is the best point of earlier searches, so a run refines it.
 SEARCHED = {
-    "lca_bush_float": 1913.7,
-    "uca_bush_float": 34516,
-    "lca_bush_lateral": 45795,
-    "uca_bush_lateral": 3084.2,
-    "lca_bush_vertical": 12518,
-    "uca_bush_vertical": 31979,
-    "tierod_n_per_m": 7347.6,
-    "tread_x_factor": 0.93886,
-    "tread_y_factor": 0.070809,
-    "lca_twist_factor": 0.14051,
-    "lca_bend_factor": 3.0364,
-    "uca_bend_inplane_factor": 0.08036,
-    "radial_half_spacing_m": 0.01204,
-    "seal_breakaway_n": 0.63343,
+    "lca_bush_float": 419.37,
+    "uca_bush_float": 7073,
+    "lca_bush_lateral": 25615,
+    "uca_bush_lateral": 579.23,
+    "lca_bush_vertical": 18689,
+    "uca_bush_vertical": 22902,
+    "tierod_n_per_m": 9674.4,
+    "tread_x_factor": 1.9186,
+    "tread_y_factor": 0.2497,
+    "lca_twist_factor": 0.58705,
+    "lca_bend_factor": 1.008,
+    "uca_bend_inplane_factor": 1.0221,
+    "radial_half_spacing_m": 0.01210,
+    "seal_breakaway_n": 0.76668,
 }
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
@@ -266,29 +269,33 @@ def fixed_parts(
 ):
     """Arms at their sections, the rig's stand-ins stiff, the bearing softened (unless
     ``soften_bearing`` is false: at a level its friction does that), and the searched steering,
-    tread and arm joints; ``tread_loss``: the tread's dashpots at `TREAD_LOSS_FACTOR`."""
+    tread and arm joints; ``tread_loss``: the tread's dashpots at `TREAD_LOSS_FACTOR`. Every part
+    whose stiffness changes keeps its committed loss factor (its dashpot scaled alike): a softer
+    part of the same material, not a soft spring beside the old dashpot."""
     for family, k in section_joint_stiffness().items():
-        m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id])
+        m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id], keep_loss=True)
     for family in ("corner/bracket_pitch",) + (("plate_pitch",) if bearings == 1 else ()):
-        m = stiffened(m, d, family, RIG_FACTOR)
+        m = stiffened(m, d, family, RIG_FACTOR, keep_loss=True)
     if bearings == 1 and soften_bearing:  # two bearings stick (Fig 86): their stuck limit stays
-        m = stiffened(m, d, "bearing friction", BEARING_FACTOR)
+        m = stiffened(m, d, "bearing friction", BEARING_FACTOR, keep_loss=True)
     tierod = m.tendon("corner/tierod").id
-    m = stiffened(m, d, "corner/tierod", p["tierod_n_per_m"] / m.tendon_stiffness[tierod])
+    m = stiffened(
+        m, d, "corner/tierod", p["tierod_n_per_m"] / m.tendon_stiffness[tierod], keep_loss=True
+    )
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "tire/tread_y") >= 0:
-        m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"])
-        m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"])
+        m = stiffened(m, d, "tire/tread_x", p["tread_x_factor"], keep_loss=True)
+        m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"], keep_loss=True)
         if tread_loss:
             omega = 2 * math.pi * TREAD_LOSS_REFERENCE_HZ
             for name in ("tire/tread_x_left", "tire/tread_x_right", "tire/tread_y"):
                 t = m.tendon(name).id
                 m.tendon_damping[t] = TREAD_LOSS_FACTOR * m.tendon_stiffness[t] / omega
     for joint in SCALED_ARM_JOINTS:
-        m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"])
+        m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"], keep_loss=True)
     # The upper pin's lugs yawing, in series with the upper arm's in-plane bend at the pin's middle.
     bend = m.jnt_stiffness[m.joint("corner/uca_bend_inplane").id]
     yaw = lug_turn_stiffness("uca", p["uca_bush_lateral"])
-    return stiffened(m, d, "corner/uca_bend_inplane", yaw / (bend + yaw))
+    return stiffened(m, d, "corner/uca_bend_inplane", yaw / (bend + yaw), keep_loss=True)
 
 
 def variant(
@@ -570,6 +577,25 @@ def cost(result: dict) -> float:
     return triplet_cost(peaks, penalty)
 
 
+#: How far the variant's settled hub may stand from the committed car's (m): the pins' give
+#: carries the corner's static load with a small give, not a sag a fitter would see.
+SAG_LIMIT_M = 1e-3
+
+
+@functools.cache
+def _committed_hub_m(stinger: str) -> np.ndarray:
+    m = rig.build("assembled", stinger=stinger, friction=False, dissipation="physical")
+    adr = m.sensor("tire/pos:hub").adr[0]
+    return np.array(settled_data(m).sensordata[adr : adr + 3])
+
+
+def hub_sag_m(m, d, stinger: str) -> float:
+    """How far the settled hub of the variant ``m`` (at ``d``) stands from the committed car's on
+    the same stinger, largest over its three coordinates (m)."""
+    adr = m.sensor("tire/pos:hub").adr[0]
+    return float(np.abs(d.sensordata[adr : adr + 3] - _committed_hub_m(stinger)).max())
+
+
 def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
     """Nelder-Mead over `SEARCHED` from ``start`` (default `SEARCHED`'s values), judged as ``fit``
     measures, on the short and the long stinger."""
@@ -585,7 +611,13 @@ def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = 
         if not lo <= p["radial_half_spacing_m"] <= hi:
             return 1e3  # outside what a patch of this tire could be
         judge = cost if fit.level_n is None else cost_at_level
-        c = sum(judge(measure(*variant(p, stinger=s, fit=fit), fit)) for s in ("short", "long"))
+        c = 0.0
+        for stinger in ("short", "long", "plastic"):
+            m, d = variant(p, stinger=stinger, fit=fit)
+            if hub_sag_m(m, d, stinger) > SAG_LIMIT_M:
+                return 1e3  # the pins' give lets the corner sag under its own load
+            if stinger != "plastic":
+                c += judge(measure(m, d, fit))
         if not trace or c < trace[-1]["cost"]:
             trace.append({"cost": round(c, 4), "parameters": p})
             print(f"  {len(trace)}: cost {c:.3f}", flush=True)
