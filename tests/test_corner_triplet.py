@@ -10,7 +10,6 @@ from studies import load_study
 import rig
 from fbs.peaks import find_peaks
 from rig.model.arm_sections import section_joint_stiffness
-from rig.model.build import settled_data
 
 
 def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
@@ -66,21 +65,35 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
         joint = family.removeprefix("corner/")
         searched = p[f"{joint}_factor"] if joint in ct.SCALED_ARM_JOINTS else 1.0
         expected = k * searched
-        if joint == "uca_bend_inplane":  # in series with the upper lugs' yaw
-            yaw = ct.lug_turn_stiffness("uca", p["uca_bush_lateral"])
-            expected = expected * yaw / (expected + yaw)
-        assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(expected)
-        # Softer or stiffer, each arm joint keeps the committed joint's loss factor.
         j, jc = m.joint(family).id, committed.joint(family).id
-        assert m.dof_damping[m.jnt_dofadr[j]] / m.jnt_stiffness[j] == pytest.approx(
-            committed.dof_damping[committed.jnt_dofadr[jc]] / committed.jnt_stiffness[jc]
-        )
-    # The hub settles within a millimetre of the committed car's (the bushes carry the static
-    # load through a small give, not a collapse), as the search requires of every point.
-    hub = m.sensor("tire/pos:hub").adr[0]
-    ref = settled_data(committed)
-    sag = np.abs(d.sensordata[hub : hub + 3] - ref.sensordata[hub : hub + 3]).max()
-    assert sag == pytest.approx(ct.hub_sag_m(m, d, stinger)) and sag < ct.SAG_LIMIT_M == 1e-3
+        committed_s = committed.dof_damping[committed.jnt_dofadr[jc]] / committed.jnt_stiffness[jc]
+        damping_s = committed_s  # each arm joint keeps the committed joint's loss factor
+        if joint == "uca_bend_inplane":  # in series with the upper lugs' yaw about z
+            yaw = ct.uca_lug_yaw_stiffness(p)
+            damping_s = (committed_s * yaw + ct.BUSH_DAMPING_S * expected) / (expected + yaw)
+            expected = expected * yaw / (expected + yaw)
+        assert m.jnt_stiffness[j] == pytest.approx(expected)
+        assert m.dof_damping[m.jnt_dofadr[j]] / m.jnt_stiffness[j] == pytest.approx(damping_s)
+    # The pins carry the corner's static load with a give under the limit the search holds every
+    # point to, and the lower float's give is its slide's own deflection.
+    assert ct.pin_give_m(m, d, p) < ct.PIN_GIVE_LIMIT_M
+    j = m.joint("corner/lca_bush_float").id
+    adr = m.jnt_qposadr[j]
+    assert ct.pin_give_m(m, d, p) >= abs(d.qpos[adr] - m.qpos_spring[adr]) > 0
+
+
+def test_the_pin_give_sees_a_pin_too_soft_to_carry_the_corner():
+    """With the lower lugs' give across the pin a hundred times softer, the arm pitches on its
+    pin under the corner's load: the give reads several millimetres, over the limit, though the
+    hub's height hardly moves (the coil-over's free length holds it)."""
+    ct = load_study("investigations/corner_triplet.py")
+    p = dict(ct.SEARCHED)
+    stiff, d_stiff = ct.variant(p)
+    soft_p = p | {"lca_bush_vertical": p["lca_bush_vertical"] / 100}
+    soft, d_soft = ct.variant(soft_p)
+    assert ct.pin_give_m(soft, d_soft, soft_p) > 3 * ct.PIN_GIVE_LIMIT_M
+    hub = soft.sensor("tire/pos:hub").adr[0] + 2
+    assert abs(d_soft.sensordata[hub] - d_stiff.sensordata[hub]) < 0.1 * ct.PIN_GIVE_LIMIT_M
 
 
 def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():
@@ -164,6 +177,9 @@ def test_the_mode_cost_asks_for_three_corner_modes_at_the_triplet():
     assert ct.mode_cost(exact[1:]) == pytest.approx(ct.MISS_COST)
     assert ct.mode_cost([mode(6.0)] + exact[1:]) == pytest.approx(ct.MISS_COST)
     assert ct.mode_cost([]) == pytest.approx(3 * ct.MISS_COST)
+    # The frequencies are matched in order whatever order they come in.
+    assert ct.mode_cost(exact[::-1]) == pytest.approx(0.0)
+    assert ct.triplet_cost(list(ct.ARM_PEAKS_HZ[::-1]), lambda i: 0.0) == pytest.approx(0.0)
     # Near a target, the distance is the log squared.
     off = [mode(ct.ARM_PEAKS_HZ[0] * 1.02)] + exact[1:]
     assert ct.mode_cost(off) == pytest.approx(100 * np.log(1.02) ** 2)
@@ -200,6 +216,8 @@ def test_the_command_refuses_a_level_it_cannot_drive_and_a_start_it_does_not_sea
     start.write_text('{"search": {"best": {"parameters": {"not_a_part": 1.0}}}}')
     assert "unknown parameters ['not_a_part']" in refused("--start", str(start))
     start.write_text('{"search": {"best": {"parameters": {"tierod_n_per_m": 0}}}}')
+    assert "values must be positive numbers" in refused("--start", str(start))
+    start.write_text('{"search": {"best": {"parameters": {"tierod_n_per_m": true}}}}')
     assert "values must be positive numbers" in refused("--start", str(start))
     start.write_text('{"cases": {}}')
     assert "not a corner_triplet summary" in refused("--start", str(start))

@@ -39,8 +39,8 @@ accompanying flexing of the control arms". Here, with the physical dissipation:
    line (`equivalent_at_level`); three of those modes near the triplet and corner-owned
    (`mode_cost`: smooth where a peak can vanish into its neighbour); and the sprung mass's first
    hump near 9 Hz. Nelder-Mead on the log-parameters from a fixed start (deterministic); a
-   point whose settled hub stands more than `SAG_LIMIT_M` from the committed car's, on any
-   stinger, is refused (the pins' give must carry the corner's weight).
+   point whose pins give more than `PIN_GIVE_LIMIT_M` under the corner's own load
+   (`pin_give_m`) is refused.
 
 It reports the best point's peaks, modes and energy shares on the short, long and plastic
 stingers and with two bearings, and the diagnostics it was not searched for (`predictions`):
@@ -55,7 +55,6 @@ doing the softening). A few minutes per hundred evaluations.
 
 from __future__ import annotations
 
-import functools
 import itertools
 import json
 import math
@@ -155,20 +154,20 @@ SIMPLEX_LOG_STEP = 0.2
 #: committed tread and on three arm joints' sections, the radial springs' spacing (m). The start
 #: is the best point of earlier searches, so a run refines it.
 SEARCHED = {
-    "lca_bush_float": 419.37,
-    "uca_bush_float": 7073,
-    "lca_bush_lateral": 25615,
-    "uca_bush_lateral": 579.23,
-    "lca_bush_vertical": 18689,
-    "uca_bush_vertical": 22902,
-    "tierod_n_per_m": 9674.4,
-    "tread_x_factor": 1.9186,
-    "tread_y_factor": 0.2497,
-    "lca_twist_factor": 0.58705,
-    "lca_bend_factor": 1.008,
-    "uca_bend_inplane_factor": 1.0221,
-    "radial_half_spacing_m": 0.01210,
-    "seal_breakaway_n": 0.76668,
+    "lca_bush_float": 2085.4,
+    "uca_bush_float": 8163,
+    "lca_bush_lateral": 24286,
+    "uca_bush_lateral": 1926.6,
+    "lca_bush_vertical": 30988,
+    "uca_bush_vertical": 33387,
+    "tierod_n_per_m": 8093,
+    "tread_x_factor": 0.9599,
+    "tread_y_factor": 0.19455,
+    "lca_twist_factor": 0.25748,
+    "lca_bend_factor": 1.2161,
+    "uca_bend_inplane_factor": 1.1308,
+    "radial_half_spacing_m": 0.01272,
+    "seal_breakaway_n": 0.58297,
 }
 #: The arm joints the search scales from their section value (`*_factor` in `SEARCHED`).
 SCALED_ARM_JOINTS = ("lca_twist", "lca_bend", "uca_bend_inplane")
@@ -209,7 +208,8 @@ def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
 def variant_edit(
     bushes: dict[str, float], stinger: str, radial_half_spacing_m: float, has_tire: bool
 ):
-    """A `rig.build` spec edit: the hinge pins' give (slide joints with springs), the foam's
+    """A `rig.build` spec edit: the hinge pins' give (slide joints with springs, and hinges for
+    the lugs' opposite give, `LUG_TURNS`), the foam's
     radial springs ``radial_half_spacing_m`` either side of the wheel centre (``has_tire``: a
     configuration without the tire has none to move) and, for a steel ``stinger``,
     `STINGER_DIAMETER_M` (its damping scaled with its stiffness, its mass kept: the file's mass
@@ -292,10 +292,16 @@ def fixed_parts(
                 m.tendon_damping[t] = TREAD_LOSS_FACTOR * m.tendon_stiffness[t] / omega
     for joint in SCALED_ARM_JOINTS:
         m = stiffened(m, d, f"corner/{joint}", p[f"{joint}_factor"], keep_loss=True)
-    # The upper pin's lugs yawing, in series with the upper arm's in-plane bend at the pin's middle.
-    bend = m.jnt_stiffness[m.joint("corner/uca_bend_inplane").id]
-    yaw = lug_turn_stiffness("uca", p["uca_bush_lateral"])
-    return stiffened(m, d, "corner/uca_bend_inplane", yaw / (bend + yaw), keep_loss=True)
+    # The upper pin's lugs yawing, in series with the upper arm's in-plane bend at the pin's
+    # middle; the pair's damping time the compliance-weighted mean of the two parts' (the bend's
+    # own, the lugs' `BUSH_DAMPING_S`), so each keeps its loss factor.
+    j = m.joint("corner/uca_bend_inplane").id
+    dof = m.jnt_dofadr[j]
+    bend, yaw = m.jnt_stiffness[j], uca_lug_yaw_stiffness(p)
+    bend_s = m.dof_damping[dof] / bend
+    m = stiffened(m, d, "corner/uca_bend_inplane", yaw / (bend + yaw))
+    m.dof_damping[dof] = m.jnt_stiffness[j] * (bend_s * yaw + BUSH_DAMPING_S * bend) / (bend + yaw)
+    return m
 
 
 def variant(
@@ -577,23 +583,36 @@ def cost(result: dict) -> float:
     return triplet_cost(peaks, penalty)
 
 
-#: How far the variant's settled hub may stand from the committed car's (m): the pins' give
-#: carries the corner's static load with a small give, not a sag a fitter would see.
-SAG_LIMIT_M = 1e-3
+#: The largest static give a pin's lugs may take under the corner's own load (m): a give a fitter
+#: would see as a loose pin is not a bush carrying its load.
+PIN_GIVE_LIMIT_M = 1e-3
 
 
-@functools.cache
-def _committed_hub_m(stinger: str) -> np.ndarray:
-    m = rig.build("assembled", stinger=stinger, friction=False, dissipation="physical")
-    adr = m.sensor("tire/pos:hub").adr[0]
-    return np.array(settled_data(m).sensordata[adr : adr + 3])
+def uca_lug_yaw_stiffness(p: dict[str, float]) -> float:
+    """The upper lugs' opposite sideways give as a stiffness about the corner's z, the axis of the
+    upper arm's in-plane bend joint at the pin's middle (N m/rad): about the pin's normal, times
+    its z component squared."""
+    return lug_turn_stiffness("uca", p["uca_bush_lateral"]) * PIN_NORMAL_AXIS[2] ** 2
 
 
-def hub_sag_m(m, d, stinger: str) -> float:
-    """How far the settled hub of the variant ``m`` (at ``d``) stands from the committed car's on
-    the same stinger, largest over its three coordinates (m)."""
-    adr = m.sensor("tire/pos:hub").adr[0]
-    return float(np.abs(d.sensordata[adr : adr + 3] - _committed_hub_m(stinger)).max())
+def pin_give_m(m, d, p: dict[str, float]) -> float:
+    """The largest static give of a pin's lugs in the settled variant ``m`` at ``d`` (m): each
+    slide's deflection, each lug turn's angle times the lugs' half spacing, and the upper lugs'
+    share of the yaw the in-plane bend joint carries (its moment over `uca_lug_yaw_stiffness`,
+    times the half spacing). The hub's own pose cannot show it: the coil-over's free length and
+    the tire hold the hub at its design height whatever the pins give."""
+
+    def deflection(name: str) -> float:
+        j = m.joint(name).id
+        adr = m.jnt_qposadr[j]
+        return float(d.qpos[adr] - m.qpos_spring[adr])
+
+    gives = [abs(deflection(f"corner/{name}")) for name in BUSHES]
+    gives += [abs(deflection(f"corner/{n}")) * PINS[arm][2] for n, (arm, _, _) in LUG_TURNS.items()]
+    bend = m.joint("corner/uca_bend_inplane").id
+    moment = m.jnt_stiffness[bend] * deflection("corner/uca_bend_inplane")
+    gives.append(abs(moment) / uca_lug_yaw_stiffness(p) * PINS["uca"][2])
+    return max(gives)
 
 
 def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = None) -> dict:
@@ -612,12 +631,11 @@ def search(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None = 
             return 1e3  # outside what a patch of this tire could be
         judge = cost if fit.level_n is None else cost_at_level
         c = 0.0
-        for stinger in ("short", "long", "plastic"):
+        for stinger in ("short", "long"):
             m, d = variant(p, stinger=stinger, fit=fit)
-            if hub_sag_m(m, d, stinger) > SAG_LIMIT_M:
-                return 1e3  # the pins' give lets the corner sag under its own load
-            if stinger != "plastic":
-                c += judge(measure(m, d, fit))
+            if pin_give_m(m, d, p) > PIN_GIVE_LIMIT_M:
+                return 1e3  # the pins give more than a bush carrying its load
+            c += judge(measure(m, d, fit))
         if not trace or c < trace[-1]["cost"]:
             trace.append({"cost": round(c, 4), "parameters": p})
             print(f"  {len(trace)}: cost {c:.3f}", flush=True)
@@ -809,7 +827,9 @@ def read_start(parser, path: Path) -> dict[str, float]:
     bad = {
         k: v
         for k, v in start.items()
-        if not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0)
+        if isinstance(v, bool)
+        or not isinstance(v, (int, float))
+        or not (math.isfinite(v) and v > 0)
     }
     if bad:
         parser.error(f"--start: values must be positive numbers, got {bad}")
