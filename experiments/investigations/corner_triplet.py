@@ -526,8 +526,8 @@ MISS_COST = 5.0
 def triplet_cost(frequencies_hz: list[float], penalty) -> float:
     """The best match of ``frequencies_hz`` to the triplet's targets, in order (the lowest matched
     one to the lowest matched target), any target left unmatched: a matched pair costs its
-    distance (100 log^2) and ``penalty(i)`` of its item, at most `MISS_COST`; an unmatched target
-    `MISS_COST`."""
+    distance (100 log^2) and ``penalty(i)`` of its item, an unmatched target `MISS_COST` (so no
+    pair is kept that costs more than leaving its target unmatched)."""
     order = sorted(range(len(frequencies_hz)), key=frequencies_hz.__getitem__)
     best = MISS_COST * len(ARM_PEAKS_HZ)
     for k in range(1, min(len(ARM_PEAKS_HZ), len(order)) + 1):
@@ -536,7 +536,7 @@ def triplet_cost(frequencies_hz: list[float], penalty) -> float:
                 c = MISS_COST * (len(ARM_PEAKS_HZ) - k)
                 for i, t in zip(items, targets):
                     distance = 100 * math.log(frequencies_hz[i] / t) ** 2
-                    c += min(MISS_COST, distance + penalty(i))
+                    c += distance + penalty(i)
                 best = min(best, c)
     return best
 
