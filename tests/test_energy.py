@@ -209,7 +209,8 @@ def test_a_lines_friction_loss_is_what_the_time_domain_dissipates(built):
 def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     """`experiments/investigations/dissipation.py` runs and reports, for each model and bearing
     count, the stuck modes and the lines at each level with shares that sum to one; the
-    stand-in's level changes nothing (its bearing holds), the physical model's does."""
+    stand-in's level changes nothing (its bearing holds), the physical model's does; the
+    lift-off ceilings and the tilt scan."""
     import json
 
     from studies import run_study
@@ -221,6 +222,17 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         assert entry["modes"] and len(entry["levels"]) >= 3
     assert summary["stand_in/bearings_1"]["level_change_6_12_hz_db"]["hub"] < 1e-3
     assert max(summary["physical/bearings_2"]["level_change_6_12_hz_db"].values()) > 0.5
+    # the ringing tire lifts off at a far lower level than the stand-in's lossy one
+    lift = summary["lift_off"]
+    for tire in ("stock", "soft"):
+        assert (
+            lift[f"physical/{tire}"]["load_cell_n"] < 0.5 * lift[f"stand_in/{tire}"]["load_cell_n"]
+        )
+    # a softer single-bearing tilt lowers the physical model's first hump at every level
+    scan = summary["first_hump_by_tilt"]
+    for level in ("0.2", "0.5"):
+        humps = [scan[f"tilt_x{k:g}/{level}_n"]["first_hump_hz"] for k in (1.0, 0.5, 0.25)]
+        assert humps == sorted(humps, reverse=True) and humps[0] - humps[-1] > 1.0
     assert (tmp_path / "report.md").exists()
 
 

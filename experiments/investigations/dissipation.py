@@ -12,7 +12,13 @@ stinger, one and two bearings:
   response in 5-13 Hz) and the top peak (the hub's largest), each with its loss budget at that
   line (`rig.energy.line_budgets`: friction hysteresis included);
 * how much the level changes the FRF: the largest hub and sprung dB difference in 6-12 Hz
-  between the lowest and the highest level.
+  between the lowest and the highest level;
+* the ceiling a test level must stay under (`lift_off`): per model and tire, the smallest coil
+  drive and the smallest load-cell force (force control) at which a stepped sine over the band
+  would lift the tire off the road plate on some line (`rig.measure.quasilinear.lift_off_level_n`);
+* what holds the physical model's first hump at a level below that ceiling (`first_hump_by_tilt`):
+  the force-controlled quasi-linear stepped sine with the single bearing's tilt stiffness scaled
+  (one bearing; two have no tilt joint): the first hump and the hub's peaks in 5-25 Hz.
 
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
 `tests/test_quasilinear.py` and `tests/test_energy.py`.
@@ -29,10 +35,12 @@ import mujoco
 import numpy as np
 
 import rig
+from fbs.peaks import find_peaks
 from rig.energy import line_budgets, mode_energies
 from rig.measure.linear import measured_frf
-from rig.measure.quasilinear import quasilinear_frf, quasilinear_modes
+from rig.measure.quasilinear import lift_off_level_n, quasilinear_frf, quasilinear_modes
 from rig.model.build import settled_data
+from rig.resources import calibration_path
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.measure import STATED_LEVEL_N
 from rig.study.report import Curve, bode_figure, write_summary
@@ -47,6 +55,17 @@ FIRST_BAND_HZ = (5.0, 13.0)
 LEVEL_BAND_HZ = (6.0, 12.0)
 OUTPUTS = ["hub:z", "sprung:z"]
 TOP_PARTS = 4
+#: The lift-off ceilings' axis (Hz, coarser than the levels' to keep the bisection quick) and
+#: bracket (N) and tolerance.
+LIFT_AXIS_HZ = np.arange(3.0, 65.0, 0.1)
+LIFT_BRACKET_N = (0.05, 20.0)
+LIFT_REL_TOL = 0.02
+#: The tilt scan: factors on the single bearing's calibrated tilt stiffness, and load-cell force
+#: levels (N, force control) below the ringing tire's lift-off ceiling.
+TILT_FACTORS = (1.0, 0.5, 0.25)
+TILT_LEVELS_N = (0.2, 0.5)
+PEAK_BAND_HZ = (5.0, 25.0)
+PEAK_PROMINENCE_DB = 0.5
 
 
 def top(shares: dict, n: int = TOP_PARTS) -> dict:
@@ -124,6 +143,61 @@ def evaluate_model(dissipation: str, bearings: int) -> tuple[dict, list]:
     return entry, curves
 
 
+def lift_off() -> dict:
+    """Per model and tire (one bearing, short stinger): the level (N) at which a stepped sine
+    would first lift the tire off the road, open loop (coil drive) and force-controlled
+    (load-cell force); None where none does inside `LIFT_BRACKET_N`."""
+    out: dict = {}
+    for dissipation in MODELS:
+        for tire in ("stock", "soft"):
+            m = rig.build("assembled", stinger="short", tire=tire, dissipation=dissipation)
+            d = settled_data(m)
+            entry = {}
+            for control, key in (("open_loop", "coil_drive_n"), ("force", "load_cell_n")):
+                level = lift_off_level_n(
+                    m,
+                    frequency_hz=LIFT_AXIS_HZ,
+                    min_level_n=LIFT_BRACKET_N[0],
+                    max_level_n=LIFT_BRACKET_N[1],
+                    rel_tol=LIFT_REL_TOL,
+                    data=d,
+                    control=control,
+                )
+                entry[key] = None if level is None else round(level, 3)
+            out[f"{dissipation}/{tire}"] = entry
+    return out
+
+
+def first_hump_by_tilt() -> dict:
+    """The physical model's first hump (the sprung mass's largest response in `FIRST_BAND_HZ`)
+    and hub peaks in `PEAK_BAND_HZ` under force control at `TILT_LEVELS_N`, with the single
+    bearing's tilt stiffness times each of `TILT_FACTORS`."""
+    cal = rig.Calibration.load(calibration_path())
+    tilt = ("bearing", "tilt_stiffness_n_m_per_rad")
+    f = LIFT_AXIS_HZ
+    first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
+    out: dict = {}
+    for factor in TILT_FACTORS:
+        scaled = cal.replace({tilt: factor * cal.value(*tilt)})
+        m = rig.build("assembled", calibration=scaled, stinger="short", dissipation="physical")
+        d = settled_data(m)
+        for level in TILT_LEVELS_N:
+            q = quasilinear_frf(
+                m, level_n=level, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
+            )
+            hub, sprung = (np.abs(q.frf.response(o, "hub:z")) for o in OUTPUTS)
+            out[f"tilt_x{factor:g}/{level:g}_n"] = {
+                "first_hump_hz": round(float(f[first][np.argmax(sprung[first])]), 2),
+                "hub_peaks_hz": [
+                    round(p.frequency_hz, 2)
+                    for p in find_peaks(f, hub, min_prominence_db=PEAK_PROMINENCE_DB)
+                    if PEAK_BAND_HZ[0] <= p.frequency_hz <= PEAK_BAND_HZ[1]
+                ],
+                "lifts_tire": bool(q.lifts_tire().any()),
+            }
+    return out
+
+
 def evaluate() -> dict:
     out: dict = {}
     for dissipation in MODELS:
@@ -178,6 +252,24 @@ def report_rows(summary: dict) -> list[tuple]:
                 "",
             )
         )
+    for key, e in summary.get("lift_off", {}).items():
+        rows.append(
+            (
+                f"lift-off ceiling, {key} tire, one bearing",
+                "the level must stay below it (the seed's tests ran)",
+                f"{e['coil_drive_n']} N coil drive; {e['load_cell_n']} N load cell (force control)",
+                "quasi-linear road force swing past the static load on some line",
+            )
+        )
+    for key, e in summary.get("first_hump_by_tilt", {}).items():
+        rows.append(
+            (
+                f"physical, one bearing, tilt stiffness {key.replace('/', ', force control ')}",
+                "first hump ~9 Hz; peaks 13.5, 14.7, 16.5 Hz",
+                f"first hump {e['first_hump_hz']} Hz; hub peaks 5-25 Hz {e['hub_peaks_hz']}",
+                "the tire lifts" if e["lifts_tire"] else "",
+            )
+        )
     return rows
 
 
@@ -186,6 +278,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     results = evaluate()
     summary = {key: entry for key, (entry, _) in results.items()}
+    print("lift-off ceilings ...", flush=True)
+    summary["lift_off"] = lift_off()
+    print("first hump by tilt ...", flush=True)
+    summary["first_hump_by_tilt"] = first_hump_by_tilt()
     for key, (_, curves) in results.items():
         bode_figure(
             args.out / f"{key.replace('/', '_')}.png",

@@ -16,6 +16,7 @@ sine starts its lines on this steady state.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -36,6 +37,7 @@ from .linear import (
     load_cell_force_rows,
     transfer,
 )
+from .readout import TireContact
 
 __all__ = [
     "FrictionLoops",
@@ -44,6 +46,7 @@ __all__ = [
     "harmonic_balance",
     "line_response",
     "quasilinear_frf",
+    "lift_off_level_n",
     "QuasiLinearModes",
     "quasilinear_modes",
 ]
@@ -51,6 +54,10 @@ __all__ = [
 #: The force (N) the loops' input columns are differenced with: far inside any breakaway force
 #: over one step (a stuck element stays stuck), far above round-off.
 _LOOP_EPS_N = 1e-4
+#: Force control's fixed point (`quasilinear_frf`): at most this many harmonic balances per
+#: line, until every line's load-cell amplitude is within this relative tolerance of the level.
+_FORCE_ITERATIONS = 50
+_FORCE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -103,6 +110,7 @@ def harmonic_balance(
     *,
     max_iterations: int = 2000,
     tolerance: float = 1e-6,
+    initial_m: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The elements' amplitudes on each line at the drive's complex amplitude ``drive``.
 
@@ -110,10 +118,11 @@ def harmonic_balance(
     p, p): per unit force of each element. Returns ``(X, delta, force, converged)``: the
     amplitudes (n_lines, p), the complex displacements, the complex extra forces the elements put
     on top of their stuck springs (the loop inputs), and per line whether the relative change of
-    every amplitude fell below ``tolerance`` (damped fixed-point iteration from stuck)."""
+    every amplitude fell below ``tolerance`` (damped fixed-point iteration from stuck, or from
+    the amplitudes ``initial_m``, e.g. a nearby drive's)."""
     n, p = G_du.shape
     k0 = np.array([e.stuck_stiffness_n_per_m for e in elements])
-    X = np.zeros((n, p))
+    X = np.zeros((n, p)) if initial_m is None else np.array(initial_m, float)
     converged = np.zeros(n, bool) if p else np.ones(n, bool)
     delta = G_du * drive
     feedback = np.zeros((n, p, p), complex)
@@ -156,14 +165,29 @@ def line_response(
 @dataclass(frozen=True)
 class QuasiLinear:
     """A quasi-linear stepped sine: the FRF (response per load-cell force), and per line the
-    load-cell force amplitude (N), each friction element's amplitude (m), and whether the
-    harmonic balance converged."""
+    load-cell force amplitude (N), each friction element's amplitude (m), whether the harmonic
+    balance (and under force control the drive's fixed point) converged, the tire's road-force
+    swing and the coil drive."""
 
     frf: fbs.FRF
     level_n: float
     load_cell_n: np.ndarray
     amplitude_m: dict[str, np.ndarray]
     converged: np.ndarray
+    #: Per line, the amplitude (N) the tire's road force swings by about its static load (its
+    #: small-amplitude row, `rig.measure.readout.TireContact.road_force_row`), or None: no tire.
+    road_swing_n: np.ndarray | None = None
+    #: The static load (N) the tire carries at rest, or None: no tire.
+    road_static_n: float | None = None
+    #: Per line, the coil drive amplitude (N): the level itself in open loop.
+    coil_drive_n: np.ndarray | None = None
+
+    def lifts_tire(self) -> np.ndarray:
+        """Per line, whether the road would have to pull on the tire (its force's swing beyond
+        its static load): a stepped sine there is invalid (`rig.measure.readout.check_tire_on_road`)."""
+        if self.road_swing_n is None:
+            return np.zeros(self.frf.frequency_hz.size, dtype=bool)
+        return self.road_swing_n > self.road_static_n
 
 
 def quasilinear_frf(
@@ -174,13 +198,19 @@ def quasilinear_frf(
     outputs: Sequence[str],
     quantity: str = "accelerance",
     data: mujoco.MjData | None = None,
+    control: str = "open_loop",
 ) -> QuasiLinear:
-    """What a stepped sine at coil drive ``level_n`` (N, the amplitude `rig run --level` drives
-    the shaker with) measures on the shaker-driven ``model`` (frictional or its friction-free
-    twin: both linearise at rest to the same stuck system), each friction element at its
-    describing function on each line."""
+    """What a stepped sine at ``level_n`` (N) measures on the shaker-driven ``model``
+    (frictional or its friction-free twin: both linearise at rest to the same stuck system),
+    each friction element at its describing function on each line. ``control`` as the stepped
+    sine's (`rig.measure.excitation.SteppedSine`): "open_loop", the coil driven at ``level_n``
+    on every line; "force", the coil drive of each line solved so that the load cell's force
+    amplitude is ``level_n`` (a fixed point, since friction makes the load-cell force a
+    nonlinear function of the drive)."""
     if not (np.isfinite(level_n) and level_n > 0):
         raise ConfigError(f"level_n must be a positive number of N; got {level_n!r}")
+    if control not in ("open_loop", "force"):
+        raise ConfigError(f"control must be open_loop or force; got {control!r}")
     d = settled_data(model) if data is None else data
     f = np.asarray(frequency_hz, float)
     loops = friction_loops(model, d)
@@ -189,24 +219,60 @@ def quasilinear_frf(
     maps = [output_rows(model, d, label) for label in outputs]
     rows = np.concatenate([r for r, _ in maps])
     lc_rows, lc_w = load_cell_force_rows(model, d)
+    tire = TireContact.of(model)
+    road_rows, road_w = _road_force_rows(tire, d)
     nu, ns, p = model.nu, model.nsensordata, len(loops.names)
     shaker = actuator(model, "shaker", "shaker")
     loop_rows = ns + np.arange(p)
     G = transfer(
         ss,
         f,
-        np.concatenate([rows, lc_rows, loop_rows]),
+        np.concatenate([rows, lc_rows, road_rows, loop_rows]),
         np.concatenate([[shaker], nu + np.arange(p)]).astype(int),
     )
-    ny, nl = rows.size, lc_rows.size
-    drive = -1j * level_n  # u_k = level sin(w k T) = Re(U z^k)
-    X, _, force, converged = harmonic_balance(
-        G[:, ny + nl :, 0], G[:, ny + nl :, 1:], loops.elements, drive
-    )
-    y = G[:, :ny, 0] * drive + np.einsum("frg,fg->fr", G[:, :ny, 1:], force)
-    load = (
-        G[:, ny : ny + nl, 0] * drive + np.einsum("frg,fg->fr", G[:, ny : ny + nl, 1:], force)
-    ) @ lc_w
+    ny, nl, nr = rows.size, lc_rows.size, road_rows.size
+    loop_block = slice(ny + nl + nr, None)
+
+    def response(start: int, n: int, drive, force) -> np.ndarray:
+        block = G[:, start : start + n]
+        return block[:, :, 0] * drive + np.einsum("frg,fg->fr", block[:, :, 1:], force)
+
+    # u_k = amplitude sin(w k T) = Re(U z^k), U = -j amplitude; one amplitude per line.
+    amplitude = np.full((f.size, 1), float(level_n))
+    if control == "force":  # start from the stuck system's drive for that load-cell force
+        amplitude /= np.maximum(np.abs(G[:, ny : ny + nl, 0] @ lc_w), 1e-300)[:, None]
+    p_loops = len(loops.names)
+    X = np.zeros((f.size, p_loops))
+    force = np.zeros((f.size, p_loops), complex)
+    converged = np.ones(f.size, bool)
+    load = np.zeros(f.size, complex)
+    drive = -1j * amplitude  # the drive each line was last solved at
+    todo = np.arange(f.size)
+    for iteration in range(_FORCE_ITERATIONS if control == "force" else 1):
+        drive[todo] = -1j * amplitude[todo]
+        X[todo], _, force[todo], converged[todo] = harmonic_balance(
+            G[todo][:, loop_block, 0],
+            G[todo][:, loop_block, 1:],
+            loops.elements,
+            drive[todo],
+            initial_m=X[todo] if iteration else None,
+        )
+        block = G[todo, ny : ny + nl]
+        load[todo] = (
+            block[:, :, 0] * drive[todo] + np.einsum("frg,fg->fr", block[:, :, 1:], force[todo])
+        ) @ lc_w
+        if control == "open_loop":
+            break
+        off = np.abs(load[todo]) / level_n
+        far = np.abs(off - 1) >= _FORCE_TOLERANCE
+        amplitude[todo[far]] /= off[far, None]
+        todo = todo[far]
+        if not todo.size:
+            break
+    else:
+        converged[todo] = False  # force control's drive did not settle on these lines
+    amplitude = np.abs(drive)
+    y = response(0, ny, drive, force)
     H = np.empty((f.size, len(outputs), 1), dtype=complex)
     start = 0
     for k, (r, M) in enumerate(maps):
@@ -219,7 +285,68 @@ def quasilinear_frf(
         load_cell_n=np.abs(load),
         amplitude_m={name: X[:, g] for g, name in enumerate(loops.names)},
         converged=converged,
+        road_swing_n=None if tire is None else np.abs(response(ny + nl, nr, drive, force) @ road_w),
+        road_static_n=None if tire is None else tire.static_n,
+        coil_drive_n=amplitude[:, 0].copy(),
     )
+
+
+def lift_off_level_n(
+    model: mujoco.MjModel,
+    *,
+    frequency_hz: Sequence[float] | np.ndarray,
+    min_level_n: float = 1e-3,
+    max_level_n: float = 100.0,
+    rel_tol: float = 0.01,
+    data: mujoco.MjData | None = None,
+    control: str = "open_loop",
+) -> float | None:
+    """The smallest level (N: coil drive, or load-cell force under ``control="force"``, as
+    `quasilinear_frf`) at which a stepped sine over ``frequency_hz`` would lift the tire off the
+    road plate on some line (`QuasiLinear.lifts_tire`), found by bisection in the log of the
+    level to ``rel_tol`` between ``min_level_n`` (returned if it lifts already) and
+    ``max_level_n``: the ceiling a test level of ``model`` must stay under. None: no tire, or
+    none lifts up to ``max_level_n``. The road force's swing grows with the
+    drive (friction only lets a sliding part swing further), so one crossing is looked for."""
+    d = settled_data(model) if data is None else data
+
+    def lifts(level: float) -> bool:
+        """Whether some line's road force swings past the static load at ``level``."""
+        q = quasilinear_frf(
+            model,
+            level_n=level,
+            frequency_hz=frequency_hz,
+            outputs=["hub:z"],
+            data=d,
+            control=control,
+        )
+        return bool(q.lifts_tire().any())
+
+    if not 0 < min_level_n < max_level_n:
+        raise ConfigError(f"need 0 < min_level_n < max_level_n; got {min_level_n}, {max_level_n}")
+    if TireContact.of(model) is None or not lifts(max_level_n):
+        return None
+    low, high = float(min_level_n), float(max_level_n)
+    if lifts(low):
+        return low
+    while high / low > 1 + rel_tol:
+        mid = math.sqrt(low * high)
+        low, high = (low, mid) if lifts(mid) else (mid, high)
+    return high
+
+
+def _road_force_rows(tire: TireContact | None, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """The sensor rows the tire's road force is read from and their weights about the rest
+    state ``d`` (`TireContact.road_force_row` written on sensor rows, not states): nothing
+    without a tire."""
+    if tire is None:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    n = tire.length_rows.size
+    identity = np.zeros((d.sensordata.size, 2 * n))
+    identity[tire.length_rows, np.arange(n)] = 1.0
+    identity[tire.rate_rows, n + np.arange(n)] = 1.0
+    weights = tire.road_force_row(identity, d.sensordata)
+    return np.concatenate([tire.length_rows, tire.rate_rows]), weights
 
 
 @dataclass(frozen=True)
