@@ -222,17 +222,22 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         assert entry["modes"] and len(entry["levels"]) >= 3
     assert summary["stand_in/bearings_1"]["level_change_6_12_hz_db"]["hub"] < 1e-3
     assert max(summary["physical/bearings_2"]["level_change_6_12_hz_db"].values()) > 0.5
-    # the ringing tire lifts off at a far lower level than the stand-in's lossy one
+    # the ringing tire lifts off at a several times lower level than the stand-in's lossy one
     lift = summary["lift_off"]
     for tire in ("stock", "soft"):
-        assert (
-            lift[f"physical/{tire}"]["load_cell_n"] < 0.5 * lift[f"stand_in/{tire}"]["load_cell_n"]
-        )
-    # a softer single-bearing tilt lowers the physical model's first hump at every level
+        physical, stand_in = (lift[f"{d}/{tire}"]["load_cell_n"] for d in ("physical", "stand_in"))
+        assert physical is not None and stand_in is not None and physical < stand_in / 4
+    # below the ceiling, a softer single-bearing tilt lowers the physical model's first hump
+    # at every level, and the level moves it far less than the tilt does
     scan = summary["first_hump_by_tilt"]
-    for level in ("0.2", "0.5"):
-        humps = [scan[f"tilt_x{k:g}/{level}_n"]["first_hump_hz"] for k in (1.0, 0.5, 0.25)]
-        assert humps == sorted(humps, reverse=True) and humps[0] - humps[-1] > 1.0
+    assert not any(e["lifts_tire"] for e in scan.values())
+    humps = {
+        level: [scan[f"tilt_x{k:g}/{level}_n"]["first_hump_hz"] for k in (1.0, 0.5, 0.25)]
+        for level in ("0.2", "0.5")
+    }
+    for h in humps.values():
+        assert h == sorted(h, reverse=True) and h[0] - h[-1] > 1.0
+    assert max(abs(a - b) for a, b in zip(*humps.values())) < 0.5
     assert (tmp_path / "report.md").exists()
 
 

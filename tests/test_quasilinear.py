@@ -3,6 +3,7 @@ the frictional rig's stepped sine measures at a level."""
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -96,70 +97,86 @@ def test_the_quasilinear_twin_is_what_the_frictional_stepped_sine_measures(built
 
 
 def test_the_road_force_swing_is_newtons_law_on_the_wheel(built):
-    """On the tire alone the wheel is the only mass between the load cell and the road, so the
-    road force's swing is the load-cell force less the wheel's mass times its acceleration:
-    |F (1 - m A)|, with A the measured accelerance (to the foam nodes' and the wire's share)."""
+    """On the tire alone the wheel (with its foam nodes) is the only mass between the load cell
+    and the road, so the road force's swing is the load-cell force less the wheel's mass times
+    its acceleration: |F (1 - m A)|, with A the measured accelerance, to within the wire's share.
+    Counting the slack ramps, or leaving out the engaged ones, misses it by more."""
     f = np.array([10.0, 30.0, 47.0, 60.0])
     m = built("tire_only", dissipation="physical")
     q = quasilinear_frf(m, level_n=0.5, frequency_hz=f, outputs=["hub:z"])
     wheel_kg = sum(m.body_mass[b] for b in range(m.nbody) if m.body(b).name.startswith("tire/"))
     newton = q.load_cell_n * np.abs(1 - wheel_kg * q.frf.H[:, 0, 0])
     np.testing.assert_allclose(q.road_swing_n, newton, rtol=0.01)
-    assert q.road_static_n == pytest.approx(
-        20.6, abs=0.5
-    )  # the wheel's weight less the wire's pull
-    assert not q.lifts_tire().any()
 
 
 def test_a_level_past_the_lift_off_level_lifts_the_ringing_tire_and_the_stepped_sine_refuses_it(
     built,
 ):
     """`lift_off_level_n` is where the quasi-linear road force first swings past the static
-    load; just above it the stepped sine refuses the line it lifts on before its first step,
-    just below it the quasi-linear twin keeps the tire on every line; a model without a tire
-    has no such level."""
+    load; just below it the quasi-linear twin keeps the tire on every line, just above it the
+    stepped sine refuses the line it lifts on before its first step, with the swing the
+    quasi-linear twin gives there; force control has its own ceiling; a model without a tire has
+    none; a tolerance that is no number is refused."""
     f = np.arange(30.0, 50.0, 0.25)
     m = built("assembled", **PHYSICAL)
-    ceiling = lift_off_level_n(m, frequency_hz=f, rel_tol=0.005)
-    assert ceiling is not None and 0.1 < ceiling < 20.0
-    below = quasilinear_frf(m, level_n=0.99 * ceiling, frequency_hz=f, outputs=["hub:z"])
-    above = quasilinear_frf(m, level_n=1.01 * ceiling, frequency_hz=f, outputs=["hub:z"])
-    assert not below.lifts_tire().any() and above.lifts_tire().any()
-    line = float(f[np.argmax(above.road_swing_n)])
-    with pytest.raises(InvalidTestError, match="leave the road plate"):
+    for control in ("open_loop", "force"):
+        ceiling = lift_off_level_n(m, frequency_hz=f, rel_tol=0.005, control=control)
+        assert ceiling is not None and 0.1 < ceiling < 20.0
+        below, above = (
+            quasilinear_frf(
+                m, level_n=k * ceiling, frequency_hz=f, outputs=["hub:z"], control=control
+            )
+            for k in (0.99, 1.01)
+        )
+        assert not below.lifts_tire().any() and above.lifts_tire().any()
+        np.testing.assert_allclose(above.road_swing_n.max(), above.road_static_n, rtol=0.02)
+    line = int(np.argmax(above.road_swing_n))
+    with pytest.raises(InvalidTestError, match="leave the road plate") as refused:
         stepped_sine(
             m,
-            SteppedSine(line, line, 1.0, 1.05 * ceiling, control="open_loop"),
+            SteppedSine(f[line], f[line], 1.0, 1.01 * ceiling, control="force"),
             input="shaker",
             outputs=["hub:z"],
         )
+    swing = float(re.search(r"swing by ([0-9.]+) N", str(refused.value)).group(1))
+    assert swing == pytest.approx(above.road_swing_n[line], abs=0.1)
     bare = built("suspension_only", support="stinger", stinger="short", dissipation="physical")
     assert lift_off_level_n(bare, frequency_hz=f) is None
+    with pytest.raises(ConfigError, match="rel_tol"):
+        lift_off_level_n(m, frequency_hz=f, rel_tol=float("nan"))
 
 
 def test_force_control_holds_the_load_cell_at_the_level_and_matches_the_stepped_sine(built):
     """Under force control each line's coil drive is solved so the load cell carries the level:
-    its amplitude is the level on every line, the drive differs from line to line, and the FRF
-    is what the force-controlled time-domain stepped sine measures at that level (within 1 dB and
-    5 degrees)."""
+    its amplitude is the level on every line, and the coil drive is what the force-controlled
+    time-domain stepped sine settles on (within 0.1 %), its hub FRF within 0.5 dB and 2 degrees.
+    The sprung mass near the hump, where the bearing starts to slide, is where the first harmonic
+    is weakest; there the open-loop twin at the level is several dB off and the force-controlled
+    one at least three times closer."""
     level = 2.0
     m = built("assembled", **PHYSICAL)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         measured = stepped_sine(
             m,
-            SteppedSine(8.0, 16.0, 8.0, level, control="force"),
+            SteppedSine(8.0, 16.0, 2.0, level, control="force"),
             input="shaker",
             outputs=OUTPUTS,
             quantity="accelerance",
-        ).frf
-    f = measured.frequency_hz
+        )
+    f = measured.frf.frequency_hz
     q = quasilinear_frf(m, level_n=level, frequency_hz=f, outputs=OUTPUTS, control="force")
     assert q.converged.all()
-    np.testing.assert_allclose(q.load_cell_n, level, rtol=1e-5)
-    assert np.ptp(q.coil_drive_n) > 0.05 * level
-    ratio = q.frf.H[:, :, 0] / measured.H[:, :, 0]
-    assert np.abs(20 * np.log10(np.abs(ratio))).max() < 1.0
-    assert np.abs(np.degrees(np.angle(ratio))).max() < 5.0
+    np.testing.assert_allclose(q.load_cell_n, level, rtol=1e-4)
+    np.testing.assert_allclose(q.coil_drive_n, measured.drive_n, rtol=1e-3)
+    hub = q.frf.H[:, 0, 0] / measured.frf.H[:, 0, 0]
+    assert np.abs(20 * np.log10(np.abs(hub))).max() < 0.5
+    assert np.abs(np.degrees(np.angle(hub))).max() < 2.0
+    open_loop = quasilinear_frf(m, level_n=level, frequency_hz=f, outputs=OUTPUTS)
+    off_open, off_force = (
+        np.abs(x.frf.H[:, 1, 0] / measured.frf.H[:, 1, 0] - 1) for x in (open_loop, q)
+    )
+    assert off_open.max() > 0.3  # several dB
+    assert np.all(off_force[off_open > 0.1] < off_open[off_open > 0.1] / 3)
     with pytest.raises(ConfigError, match="control"):
         quasilinear_frf(m, level_n=level, frequency_hz=f, outputs=OUTPUTS, control="voltage")

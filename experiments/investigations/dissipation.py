@@ -55,9 +55,9 @@ FIRST_BAND_HZ = (5.0, 13.0)
 LEVEL_BAND_HZ = (6.0, 12.0)
 OUTPUTS = ["hub:z", "sprung:z"]
 TOP_PARTS = 4
-#: The lift-off ceilings' axis (Hz, coarser than the levels' to keep the bisection quick) and
-#: bracket (N) and tolerance.
-LIFT_AXIS_HZ = np.arange(3.0, 65.0, 0.1)
+#: The lift-off ceilings' and the tilt scan's axis (Hz, coarser than the levels' to keep the
+#: bisection quick), and the ceilings' bracket (N) and tolerance.
+SCAN_AXIS_HZ = np.arange(3.0, 65.0, 0.1)
 LIFT_BRACKET_N = (0.05, 20.0)
 LIFT_REL_TOL = 0.02
 #: The tilt scan: factors on the single bearing's calibrated tilt stiffness, and load-cell force
@@ -156,14 +156,26 @@ def lift_off() -> dict:
             for control, key in (("open_loop", "coil_drive_n"), ("force", "load_cell_n")):
                 level = lift_off_level_n(
                     m,
-                    frequency_hz=LIFT_AXIS_HZ,
+                    frequency_hz=SCAN_AXIS_HZ,
                     min_level_n=LIFT_BRACKET_N[0],
                     max_level_n=LIFT_BRACKET_N[1],
                     rel_tol=LIFT_REL_TOL,
                     data=d,
                     control=control,
                 )
-                entry[key] = None if level is None else round(level, 3)
+                entry[key] = None if level is None else round(level, 2)
+                if level is not None:  # the line it lifts on first
+                    q = quasilinear_frf(
+                        m,
+                        level_n=level,
+                        frequency_hz=SCAN_AXIS_HZ,
+                        outputs=["hub:z"],
+                        data=d,
+                        control=control,
+                    )
+                    entry[f"{control}_line_hz"] = round(
+                        float(SCAN_AXIS_HZ[np.argmax(q.road_swing_n)]), 2
+                    )
             out[f"{dissipation}/{tire}"] = entry
     return out
 
@@ -174,7 +186,7 @@ def first_hump_by_tilt() -> dict:
     bearing's tilt stiffness times each of `TILT_FACTORS`."""
     cal = rig.Calibration.load(calibration_path())
     tilt = ("bearing", "tilt_stiffness_n_m_per_rad")
-    f = LIFT_AXIS_HZ
+    f = SCAN_AXIS_HZ
     first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
     out: dict = {}
     for factor in TILT_FACTORS:
@@ -194,6 +206,7 @@ def first_hump_by_tilt() -> dict:
                     if PEAK_BAND_HZ[0] <= p.frequency_hz <= PEAK_BAND_HZ[1]
                 ],
                 "lifts_tire": bool(q.lifts_tire().any()),
+                "unconverged_lines": int((~q.converged).sum()),
             }
     return out
 
@@ -256,18 +269,22 @@ def report_rows(summary: dict) -> list[tuple]:
         rows.append(
             (
                 f"lift-off ceiling, {key} tire, one bearing",
-                "the level must stay below it (the seed's tests ran)",
-                f"{e['coil_drive_n']} N coil drive; {e['load_cell_n']} N load cell (force control)",
+                "-",
+                f"{e['coil_drive_n']} N coil drive (first on {e.get('open_loop_line_hz')} Hz); "
+                f"{e['load_cell_n']} N load cell, force control (on {e.get('force_line_hz')} Hz)",
                 "quasi-linear road force swing past the static load on some line",
             )
         )
     for key, e in summary.get("first_hump_by_tilt", {}).items():
+        factor, level = key.removeprefix("tilt_x").split("/")
         rows.append(
             (
-                f"physical, one bearing, tilt stiffness {key.replace('/', ', force control ')}",
+                f"physical, one bearing, tilt stiffness x{factor}, {level.removesuffix('_n')} N "
+                "load cell",
                 "first hump ~9 Hz; peaks 13.5, 14.7, 16.5 Hz",
                 f"first hump {e['first_hump_hz']} Hz; hub peaks 5-25 Hz {e['hub_peaks_hz']}",
-                "the tire lifts" if e["lifts_tire"] else "",
+                ("the tire lifts; " if e["lifts_tire"] else "")
+                + f"{e['unconverged_lines']} lines unconverged",
             )
         )
     return rows

@@ -57,7 +57,7 @@ _LOOP_EPS_N = 1e-4
 #: Force control's fixed point (`quasilinear_frf`): at most this many harmonic balances per
 #: line, until every line's load-cell amplitude is within this relative tolerance of the level.
 _FORCE_ITERATIONS = 50
-_FORCE_TOLERANCE = 1e-6
+_FORCE_TOLERANCE = 1e-5  # ten times the harmonic balance's own, which it cannot resolve below
 
 
 @dataclass(frozen=True)
@@ -106,40 +106,46 @@ def harmonic_balance(
     G_du: np.ndarray,
     G_df: np.ndarray,
     elements: Sequence[Iwan],
-    drive: complex,
+    drive: complex | np.ndarray,
     *,
     max_iterations: int = 2000,
     tolerance: float = 1e-6,
     initial_m: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The elements' amplitudes on each line at the drive's complex amplitude ``drive``.
+    """The elements' amplitudes on each line at the drive's complex amplitude ``drive`` (one
+    for all lines, or an (n_lines, 1) column of one per line).
 
     ``G_du`` (n_lines, p): each element's displacement per unit drive, stuck; ``G_df`` (n_lines,
     p, p): per unit force of each element. Returns ``(X, delta, force, converged)``: the
     amplitudes (n_lines, p), the complex displacements, the complex extra forces the elements put
     on top of their stuck springs (the loop inputs), and per line whether the relative change of
     every amplitude fell below ``tolerance`` (damped fixed-point iteration from stuck, or from
-    the amplitudes ``initial_m``, e.g. a nearby drive's)."""
+    the amplitudes ``initial_m``, e.g. a nearby drive's). A line stops iterating once it has
+    converged, so its result and its flag do not depend on which lines are solved with it."""
     n, p = G_du.shape
     k0 = np.array([e.stuck_stiffness_n_per_m for e in elements])
     X = np.zeros((n, p)) if initial_m is None else np.array(initial_m, float)
-    converged = np.zeros(n, bool) if p else np.ones(n, bool)
-    delta = G_du * drive
+    rhs = np.broadcast_to(G_du * drive, (n, p))
+    delta = rhs.astype(complex)
     feedback = np.zeros((n, p, p), complex)
-    for _ in range(max_iterations if p else 0):
-        feedback = np.zeros((n, p, p), complex)
-        for g, element in enumerate(elements):
-            k_eq, k_loss = element.describing_function(X[:, g])
-            feedback[:, g, g] = (k_eq - k0[g]) + 1j * k_loss
-        closed = np.eye(p)[None] + G_df @ feedback
-        delta = np.linalg.solve(closed, (G_du * drive)[:, :, None])[:, :, 0]
-        X_new = np.abs(delta)
-        change = np.max(np.abs(X_new - X) / np.maximum(X_new, 1e-15), axis=1)
-        converged = change < tolerance
-        X = np.where(converged[:, None], X_new, 0.5 * (X + X_new))
-        if converged.all():
-            X = X_new
+    converged = np.zeros(n, bool) if p else np.ones(n, bool)
+    active = np.arange(n) if p else np.zeros(0, int)
+    for _ in range(max_iterations):
+        if not active.size:
             break
+        step = np.zeros((active.size, p, p), complex)
+        for g, element in enumerate(elements):
+            k_eq, k_loss = element.describing_function(X[active, g])
+            step[:, g, g] = (k_eq - k0[g]) + 1j * k_loss
+        closed = np.eye(p)[None] + G_df[active] @ step
+        solved = np.linalg.solve(closed, rhs[active][:, :, None])[:, :, 0]
+        X_new = np.abs(solved)
+        change = np.max(np.abs(X_new - X[active]) / np.maximum(X_new, 1e-15), axis=1)
+        done = change < tolerance
+        feedback[active], delta[active] = step, solved
+        X[active] = np.where(done[:, None], X_new, 0.5 * (X[active] + X_new))
+        converged[active[done]] = True
+        active = active[~done]
     force = -np.einsum("fgh,fh->fg", feedback, delta)
     return X, delta, force, converged
 
@@ -237,19 +243,18 @@ def quasilinear_frf(
         block = G[:, start : start + n]
         return block[:, :, 0] * drive + np.einsum("frg,fg->fr", block[:, :, 1:], force)
 
-    # u_k = amplitude sin(w k T) = Re(U z^k), U = -j amplitude; one amplitude per line.
-    amplitude = np.full((f.size, 1), float(level_n))
+    # u_k = a sin(w k T) = Re(U z^k), U = -j a; one requested coil amplitude a per line.
+    requested = np.full((f.size, 1), float(level_n))
     if control == "force":  # start from the stuck system's drive for that load-cell force
-        amplitude /= np.maximum(np.abs(G[:, ny : ny + nl, 0] @ lc_w), 1e-300)[:, None]
-    p_loops = len(loops.names)
-    X = np.zeros((f.size, p_loops))
-    force = np.zeros((f.size, p_loops), complex)
+        requested /= np.maximum(np.abs(G[:, ny : ny + nl, 0] @ lc_w), 1e-300)[:, None]
+    X = np.zeros((f.size, p))
+    force = np.zeros((f.size, p), complex)
     converged = np.ones(f.size, bool)
     load = np.zeros(f.size, complex)
-    drive = -1j * amplitude  # the drive each line was last solved at
+    drive = -1j * requested  # the drive each line was last solved at
     todo = np.arange(f.size)
     for iteration in range(_FORCE_ITERATIONS if control == "force" else 1):
-        drive[todo] = -1j * amplitude[todo]
+        drive[todo] = -1j * requested[todo]
         X[todo], _, force[todo], converged[todo] = harmonic_balance(
             G[todo][:, loop_block, 0],
             G[todo][:, loop_block, 1:],
@@ -265,13 +270,12 @@ def quasilinear_frf(
             break
         off = np.abs(load[todo]) / level_n
         far = np.abs(off - 1) >= _FORCE_TOLERANCE
-        amplitude[todo[far]] /= off[far, None]
+        requested[todo[far]] /= off[far, None]
         todo = todo[far]
         if not todo.size:
             break
     else:
         converged[todo] = False  # force control's drive did not settle on these lines
-    amplitude = np.abs(drive)
     y = response(0, ny, drive, force)
     H = np.empty((f.size, len(outputs), 1), dtype=complex)
     start = 0
@@ -287,7 +291,7 @@ def quasilinear_frf(
         converged=converged,
         road_swing_n=None if tire is None else np.abs(response(ny + nl, nr, drive, force) @ road_w),
         road_static_n=None if tire is None else tire.static_n,
-        coil_drive_n=amplitude[:, 0].copy(),
+        coil_drive_n=np.abs(drive[:, 0]),
     )
 
 
@@ -301,13 +305,20 @@ def lift_off_level_n(
     data: mujoco.MjData | None = None,
     control: str = "open_loop",
 ) -> float | None:
-    """The smallest level (N: coil drive, or load-cell force under ``control="force"``, as
-    `quasilinear_frf`) at which a stepped sine over ``frequency_hz`` would lift the tire off the
-    road plate on some line (`QuasiLinear.lifts_tire`), found by bisection in the log of the
-    level to ``rel_tol`` between ``min_level_n`` (returned if it lifts already) and
-    ``max_level_n``: the ceiling a test level of ``model`` must stay under. None: no tire, or
-    none lifts up to ``max_level_n``. The road force's swing grows with the
-    drive (friction only lets a sliding part swing further), so one crossing is looked for."""
+    """The level (N: coil drive, or load-cell force under ``control="force"``, as
+    `quasilinear_frf`) at which a stepped sine over ``frequency_hz`` first lifts the tire off the
+    road plate on some line (`QuasiLinear.lifts_tire`): the ceiling a test level of ``model``
+    must stay under. Bisection in the log of the level between ``min_level_n`` (returned if it
+    lifts already) and ``max_level_n``; the result is the lowest level tried that lifts, at most
+    ``rel_tol`` above the crossing. None: no tire, or none lifts up to ``max_level_n``. It
+    assumes one crossing: the largest swing over the lines grows with the level (friction can
+    lower a line's swing per newton as it slides, so this is an assumption, not a law)."""
+    if not 0 < min_level_n < max_level_n:
+        raise ConfigError(f"need 0 < min_level_n < max_level_n; got {min_level_n}, {max_level_n}")
+    if not (np.isfinite(rel_tol) and rel_tol > 0):
+        raise ConfigError(f"rel_tol must be a positive number; got {rel_tol!r}")
+    if TireContact.of(model) is None:
+        return None
     d = settled_data(model) if data is None else data
 
     def lifts(level: float) -> bool:
@@ -322,9 +333,7 @@ def lift_off_level_n(
         )
         return bool(q.lifts_tire().any())
 
-    if not 0 < min_level_n < max_level_n:
-        raise ConfigError(f"need 0 < min_level_n < max_level_n; got {min_level_n}, {max_level_n}")
-    if TireContact.of(model) is None or not lifts(max_level_n):
+    if not lifts(max_level_n):
         return None
     low, high = float(min_level_n), float(max_level_n)
     if lifts(low):
