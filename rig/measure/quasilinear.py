@@ -226,7 +226,11 @@ def quasilinear_frf(
     rows = np.concatenate([r for r, _ in maps])
     lc_rows, lc_w = load_cell_force_rows(model, d)
     tire = TireContact.of(model)
-    road_rows, road_w = _road_force_rows(tire, d)
+    road_rows, road_w = (
+        (np.zeros(0, dtype=int), np.zeros(0))
+        if tire is None
+        else tire.road_force_sensor_weights(d.sensordata)
+    )
     nu, ns, p = model.nu, model.nsensordata, len(loops.names)
     shaker = actuator(model, "shaker", "shaker")
     loop_rows = ns + np.arange(p)
@@ -239,8 +243,9 @@ def quasilinear_frf(
     ny, nl, nr = rows.size, lc_rows.size, road_rows.size
     loop_block = slice(ny + nl + nr, None)
 
-    def response(start: int, n: int, drive, force) -> np.ndarray:
-        block = G[:, start : start + n]
+    def response(start: int, n: int, drive, force, lines=slice(None)) -> np.ndarray:
+        """Rows ``start:start + n`` of the lines ``lines`` at their drive and loop forces."""
+        block = G[lines, start : start + n]
         return block[:, :, 0] * drive + np.einsum("frg,fg->fr", block[:, :, 1:], force)
 
     # u_k = a sin(w k T) = Re(U z^k), U = -j a; one requested coil amplitude a per line.
@@ -262,10 +267,7 @@ def quasilinear_frf(
             drive[todo],
             initial_m=X[todo] if iteration else None,
         )
-        block = G[todo, ny : ny + nl]
-        load[todo] = (
-            block[:, :, 0] * drive[todo] + np.einsum("frg,fg->fr", block[:, :, 1:], force[todo])
-        ) @ lc_w
+        load[todo] = response(ny, nl, drive[todo], force[todo], todo) @ lc_w
         if control == "open_loop":
             break
         off = np.abs(load[todo]) / level_n
@@ -342,20 +344,6 @@ def lift_off_level_n(
         mid = math.sqrt(low * high)
         low, high = (low, mid) if lifts(mid) else (mid, high)
     return high
-
-
-def _road_force_rows(tire: TireContact | None, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
-    """The sensor rows the tire's road force is read from and their weights about the rest
-    state ``d`` (`TireContact.road_force_row` written on sensor rows, not states): nothing
-    without a tire."""
-    if tire is None:
-        return np.zeros(0, dtype=int), np.zeros(0)
-    n = tire.length_rows.size
-    identity = np.zeros((d.sensordata.size, 2 * n))
-    identity[tire.length_rows, np.arange(n)] = 1.0
-    identity[tire.rate_rows, n + np.arange(n)] = 1.0
-    weights = tire.road_force_row(identity, d.sensordata)
-    return np.concatenate([tire.length_rows, tire.rate_rows]), weights
 
 
 @dataclass(frozen=True)

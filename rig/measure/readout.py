@@ -355,16 +355,27 @@ class TireContact:
         )
         return (spring - self.damping_n_s_per_m * v).sum(axis=-1)
 
-    def road_force_row(self, C: np.ndarray, settled_sensordata: np.ndarray) -> np.ndarray:
-        """The road force's small-amplitude change per state change, from a linearisation's
-        sensor rows ``C`` (nsensordata, n_state) about the settled sensor readings: the ramps
-        engaged at rest and the Maxwell branch (its dead band closed) count, the slack ramps
-        do not."""
+    def road_force_sensor_weights(
+        self, settled_sensordata: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The road force's small-amplitude change per sensor change about the settled sensor
+        readings: the sensor rows (the tendons' lengths, then their rates) and their weights.
+        The ramps engaged at rest and the Maxwell branch (its dead band closed) count, the slack
+        ramps do not."""
         L0 = settled_sensordata[self.length_rows]
         engaged = (L0 < self.lower_m) | (L0 > self.upper_m) | (self.lower_m == self.upper_m)
-        return -(np.where(engaged, self.stiffness_n_per_m, 0.0) @ C[self.length_rows]) - (
-            self.damping_n_s_per_m @ C[self.rate_rows]
+        rows = np.concatenate([self.length_rows, self.rate_rows])
+        weights = -np.concatenate(
+            [np.where(engaged, self.stiffness_n_per_m, 0.0), self.damping_n_s_per_m]
         )
+        return rows, weights
+
+    def road_force_row(self, C: np.ndarray, settled_sensordata: np.ndarray) -> np.ndarray:
+        """The road force's small-amplitude change per state change, from a linearisation's
+        sensor rows ``C`` (nsensordata, n_state) about the settled sensor readings
+        (`road_force_sensor_weights`)."""
+        rows, weights = self.road_force_sensor_weights(settled_sensordata)
+        return weights @ C[rows]
 
 
 def check_tire_on_road(
