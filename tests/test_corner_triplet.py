@@ -10,18 +10,19 @@ from studies import load_study
 import rig
 from fbs.peaks import find_peaks
 from rig.model.arm_sections import section_joint_stiffness
+from rig.model.variants import STEEL_STINGERS, rod_lateral_stiffness_n_per_m, stinger_length_m
 
 
 def test_the_stinger_formula_gives_the_2_mm_rods_of_the_stinger_files():
     """12 E I / L^3 of a 2 mm steel rod is the lateral stiffness the committed short and long
     stingers carry, so the 1 mm variant is the same rod thinner."""
-    ct = load_study("investigations/corner_triplet.py")
-    for stinger, length in ct.STEEL_STINGER_LENGTH_M.items():
+    for stinger in STEEL_STINGERS:
         m = rig.build("assembled", stinger=stinger, friction=False)
         committed = m.tendon_stiffness[m.tendon("stinger_x").id]
-        assert ct.lateral_stiffness_n_per_m(length, 0.002) == pytest.approx(committed, rel=1e-4)
+        length = stinger_length_m(stinger)
+        assert rod_lateral_stiffness_n_per_m(length, 0.002) == pytest.approx(committed, rel=1e-4)
         # Stiffness goes as the fourth power of the diameter.
-        thin = ct.lateral_stiffness_n_per_m(length, 0.001)
+        thin = rod_lateral_stiffness_n_per_m(length, 0.001)
         assert thin == pytest.approx(committed / 16, rel=1e-4)
 
 
@@ -58,7 +59,9 @@ def test_the_variant_has_the_bushes_the_narrow_patch_and_the_thin_steel_stinger(
     k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
     committed = rig.build("assembled", stinger=stinger, friction=False, dissipation="physical")
     if stinger == "short":
-        assert k_lat == pytest.approx(ct.lateral_stiffness_n_per_m(0.09, ct.STINGER_DIAMETER_M))
+        assert k_lat == pytest.approx(
+            rod_lateral_stiffness_n_per_m(stinger_length_m("short"), ct.STINGER_DIAMETER_M)
+        )
     else:
         assert k_lat == pytest.approx(committed.tendon_stiffness[committed.tendon("stinger_x").id])
     for family, k in section_joint_stiffness().items():
@@ -106,7 +109,9 @@ def test_the_suspension_alone_variant_has_the_bushes_and_no_tire():
         assert m.jnt_stiffness[m.joint(f"corner/{name}").id] == pytest.approx(p[name])
     assert not any(m.tendon(t).name.startswith("tire/") for t in range(m.ntendon))
     k_lat = m.tendon_stiffness[m.tendon("stinger_x").id]
-    assert k_lat == pytest.approx(ct.lateral_stiffness_n_per_m(0.09, ct.STINGER_DIAMETER_M))
+    assert k_lat == pytest.approx(
+        rod_lateral_stiffness_n_per_m(stinger_length_m("short"), ct.STINGER_DIAMETER_M)
+    )
 
 
 def test_at_a_level_the_variants_friction_still_acts():

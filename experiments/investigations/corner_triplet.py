@@ -77,6 +77,12 @@ from rig.measure.quasilinear import quasilinear_frf, quasilinear_modes
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
 from rig.model.friction import iwan_in, iwan_prefixes, iwan_tendons
+from rig.model.variants import (
+    STEEL_STINGERS,
+    rod_lateral_stiffness_n_per_m,
+    steel_stinger_of_diameter,
+    stinger_length_m,
+)
 from rig.seed import (
     ARM_PEAKS_HZ,
     DOMINANT_PEAK_FIT_HZ,
@@ -128,9 +134,6 @@ BUSH_DAMPING_S = 1e-5
 
 #: 1 mm steel music wire for both steel stingers (the plastic one stays 4 mm nylon).
 STINGER_DIAMETER_M = 0.001
-STEEL_E_PA = 2e11
-#: The steel stingers' lengths (models/mjcf/fixtures/stinger_*.xml).
-STEEL_STINGER_LENGTH_M = {"short": 0.09, "long": 0.14}
 #: The foam's radial springs either side of the wheel centre stand for a patch of pressure
 #: across the tread: for a uniform pressure, two springs at 1 / sqrt 12 = 0.29 of its width give
 #: its roll stiffness, 11.5-26 mm for a patch 40-90 mm wide (the tire is 90 mm wide; the foam's
@@ -198,13 +201,6 @@ class Fit:
 STUCK = Fit()
 
 
-def lateral_stiffness_n_per_m(length_m: float, diameter_m: float) -> float:
-    """A rod clamped at the load cell whose tip slides sideways without turning: 12 E I / L^3
-    (the stinger files' formula; the moment the rod puts on the hub is left out, as there)."""
-    second_moment = math.pi * diameter_m**4 / 64
-    return 12 * STEEL_E_PA * second_moment / length_m**3
-
-
 def variant_edit(
     bushes: dict[str, float], stinger: str, radial_half_spacing_m: float, has_tire: bool
 ):
@@ -239,13 +235,8 @@ def variant_edit(
                 site.pos = [site.pos[0], y, site.pos[2]]
             joint = _named(spec.joint(f"tire/foam_{side}"), f"tire/foam_{side}")
             joint.pos = [joint.pos[0], y, joint.pos[2]]
-        if stinger in STEEL_STINGER_LENGTH_M:
-            k = lateral_stiffness_n_per_m(STEEL_STINGER_LENGTH_M[stinger], STINGER_DIAMETER_M)
-            for name in ("stinger_x", "stinger_y"):
-                tendon = _named(spec.tendon(name), name)
-                loss_s = tendon.damping[0] / tendon.stiffness[0]
-                tendon.stiffness = [k, 0.0, 0.0]
-                tendon.damping = [k * loss_s, 0.0, 0.0]
+        if stinger in STEEL_STINGERS:
+            steel_stinger_of_diameter(stinger, STINGER_DIAMETER_M)(spec)
 
     return edit
 
@@ -687,8 +678,10 @@ def evaluate(evaluations: int, fit: Fit = STUCK, start: dict[str, float] | None 
         "fixed": {
             "stinger_diameter_m": STINGER_DIAMETER_M,
             "stinger_lateral_n_per_m": {
-                kind: round(lateral_stiffness_n_per_m(length, STINGER_DIAMETER_M), 1)
-                for kind, length in STEEL_STINGER_LENGTH_M.items()
+                kind: round(
+                    rod_lateral_stiffness_n_per_m(stinger_length_m(kind), STINGER_DIAMETER_M), 1
+                )
+                for kind in STEEL_STINGERS
             },
             "bearing_factor": BEARING_FACTOR if fit.level_n is None else None,
             "rig_factor": RIG_FACTOR,

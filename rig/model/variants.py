@@ -15,6 +15,7 @@ import mujoco
 
 from ..errors import ConfigError, ModelDataError
 from .build import build_spec
+from .spec_tools import load_spec, numeric
 
 __all__ = [
     "SpecEdit",
@@ -24,6 +25,13 @@ __all__ = [
     "moved_joint",
     "without_joints",
     "without_plate_tilt_and_bracket_rocking",
+    "STEEL_E_PA",
+    "STEEL_STINGERS",
+    "stinger_length_m",
+    "rod_lateral_stiffness_n_per_m",
+    "steel_stinger_of_diameter",
+    "SINGLE_BEARING_RAIL_AXIS",
+    "single_bearing_turning_on_its_rail",
 ]
 
 SpecEdit = Callable[[mujoco.MjSpec], None]
@@ -182,5 +190,89 @@ def chained(*edits: SpecEdit) -> SpecEdit:
     def edit(spec: mujoco.MjSpec) -> None:
         for e in edits:
             e(spec)
+
+    return edit
+
+
+#: Steel's Young's modulus (Pa), the stinger files' value.
+STEEL_E_PA = 2e11
+#: The steel stingers (models/mjcf/fixtures/stinger_<kind>.xml); the third is 4 mm nylon.
+STEEL_STINGERS = ("short", "long")
+
+
+def stinger_length_m(kind: str) -> float:
+    """The stinger's length (m), from its fixture file."""
+    return float(numeric(load_spec(f"fixtures/stinger_{kind}.xml"), "length_m")[0])
+
+
+def rod_lateral_stiffness_n_per_m(
+    length_m: float, diameter_m: float, modulus_pa: float = STEEL_E_PA
+) -> float:
+    """A round rod clamped at the load cell whose tip slides sideways without turning:
+    12 E I / L^3 (the stinger files' formula; the moment the rod puts on the hub is left out,
+    as there)."""
+    if length_m <= 0 or diameter_m <= 0 or modulus_pa <= 0:
+        raise ConfigError(
+            f"a rod needs a positive length, diameter and modulus, got {length_m}, "
+            f"{diameter_m}, {modulus_pa}"
+        )
+    return 12 * modulus_pa * (math.pi * diameter_m**4 / 64) / length_m**3
+
+
+def steel_stinger_of_diameter(kind: str, diameter_m: float) -> SpecEdit:
+    """An edit making the steel stinger ``kind`` a rod of ``diameter_m`` sideways: its two
+    lateral springs at `rod_lateral_stiffness_n_per_m`, their dashpots scaled alike (the same
+    steel's loss), its mass and axial spring kept (the fixture's mass holds more than a bare
+    rod: the load cell's stud and the bolt's adapter). The configuration must have that
+    stinger."""
+    if kind not in STEEL_STINGERS:
+        raise ConfigError(f"stinger {kind!r} is not steel; the steel ones are {STEEL_STINGERS}")
+    k = rod_lateral_stiffness_n_per_m(stinger_length_m(kind), diameter_m)
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        for name in ("stinger_x", "stinger_y"):
+            tendon = spec.tendon(name)
+            if tendon is None:
+                raise ModelDataError(f"the spec has no {name!r}: it has no stinger to thin")
+            loss_s = tendon.damping[0] / tendon.stiffness[0]
+            tendon.stiffness = [k, 0.0, 0.0]
+            tendon.damping = [k * loss_s, 0.0, 0.0]
+
+    return edit
+
+
+#: The single bearing's rail (rig.xml: the TWN8 block on the front rail): a point on it and its
+#: direction, the corner frame.
+SINGLE_BEARING_RAIL_AXIS = ((0.05, -0.215, 0.12), (0.0, 0.0, 1.0))
+
+
+def single_bearing_turning_on_its_rail(
+    stiffness_n_m_per_rad: float = 0.0, damping_n_m_s_per_rad: float = 1e-3
+) -> SpecEdit:
+    """An edit giving the single bearing the freedom a linear ball bushing has on its round
+    rail, turning about it (the seed, §5.3.1: "rotation about the guide rail of the
+    single-bearing system", which it tested by adding the second bearing, Figs 85-86), in place
+    of its fore-aft tilt (rig.xml ``plate_pitch``, which a block of two bushings spaced along
+    the rail holds stiffly). The turn is held by ``stiffness_n_m_per_rad`` (default none: the
+    bushing's balls slide round the rail) and a light dashpot; what holds the plate then is
+    the tire on the road and the stinger. Two bearings lock it: the edit is for one."""
+    point, axis = SINGLE_BEARING_RAIL_AXIS
+    add = added_joint(
+        "bearing_plate",
+        "plate_yaw",
+        axis,
+        point,
+        stiffness=stiffness_n_m_per_rad,
+        damping=damping_n_m_s_per_rad,
+    )
+
+    def edit(spec: mujoco.MjSpec) -> None:
+        if spec.joint("plate_pitch") is None:
+            raise ConfigError(
+                "the single bearing's turn on its rail is for one bearing; this configuration "
+                "has no single-bearing tilt (two bearings lock both)"
+            )
+        without_joints("plate_pitch")(spec)
+        add(spec)
 
     return edit

@@ -1,0 +1,377 @@
+"""What real parts put in the 10-20 Hz band: the twin with its fitted stand-ins taken out, every
+corner and rig part at a stiffness a real part could have, and the modes that are left.
+
+The seed (§5.3.1) put its 10-20 Hz triplet down to "flexing and rotating of the control arms",
+and ruled out the stinger, the tire, the excitation point and "rotation about the guide rail of
+the single-bearing system". The calibrated twin meets the triplet with parts the seed did not
+name (`arm_stiffness.py`: the single bearing's fore-aft tilt, the stinger's lateral stiffness,
+the bracket's rocking). Here every one of them is a real part:
+
+1. **The parts** (`real_parts`): the arms' joints at their sections (`rig.model.arm_sections`,
+   each keeping its loss factor); the single bearing's tilt and the bracket's rocking
+   `RIG_FACTOR` times as stiff as fitted (a block of two bushings spaced along the rail, a
+   bolted bulkhead); the steel stingers as rods of `STINGER_DIAMETER_M` music wire (a stinger is
+   meant to be flexible sideways: 12 E I / L^3, `rig.model.variants.steel_stinger_of_diameter`).
+   The rest (steering linkage, tread, foam, coil-over, seal, bearing friction) as committed.
+2. **Two readings of the single bearing** (`BEARINGS`): it tilts fore-aft (the twin's freedom,
+   now stiff), or it turns on its round rail as a linear ball bushing can, held only by the tire
+   and the stinger (`rig.model.variants.single_bearing_turning_on_its_rail`: the freedom the
+   seed suspected and tested with the second bearing). Two bearings lock both.
+3. **What is measured**, in the stuck limit of the physical dissipation (linear, seconds): the
+   modes in 3-100 Hz of what the rig measures with the corner's, the rig's and the tire's strain
+   shares and the parts that hold each (`rig.energy`), and the hub z peaks in 5-25 Hz, on the
+   short, long and plastic stingers and with two bearings; the steer mode over the range a
+   steering linkage could have (`TIE_ROD_N_PER_M`: from a soft servo saver to the plastic rod
+   alone), the wheel's roll on its tread over a range of tread shear (`TREAD_X_FACTORS`) and its
+   camber on a softer upper ball joint (`BALL_JOINT_FACTORS`); and
+   the first Done-when line of issue 29 checked on each reading (`done_when`).
+
+    python experiments/investigations/real_parts.py [--out DIR]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import rig
+from fbs.peaks import find_peaks
+from rig.energy import mode_energies
+from rig.measure.linear import measured_frf
+from rig.model.arm_sections import section_joint_stiffness
+from rig.model.build import settled_data
+from rig.model.variants import (
+    STEEL_STINGERS,
+    chained,
+    single_bearing_turning_on_its_rail,
+    steel_stinger_of_diameter,
+)
+from rig.seed import ARM_PEAKS_HZ
+from rig.sensitivity import stiffened
+from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.report import write_summary
+
+#: 1 mm steel music wire for both steel stingers (the plastic one stays as its file has it).
+STINGER_DIAMETER_M = 0.001
+#: The rig's stand-ins (the single bearing's tilt, the bracket's rocking) x this.
+RIG_FACTOR = 100.0
+#: The single bearing: tilting fore-aft (stiff), or turning on its rail.
+BEARINGS = ("tilts", "turns")
+#: Configurations: name -> (stinger, bearings).
+CASES = {
+    "short_stinger": ("short", 1),
+    "long_stinger": ("long", 1),
+    "plastic_stinger": ("plastic", 1),
+    "two_bearings": ("short", 2),
+}
+#: The steering linkage (tie rod to the servo saver), N/m along the rod: the committed fit
+#: (corner.tierod_stiffness_n_per_m) is the first; the last is the 3 mm, 105 mm plastic rod
+#: alone (E A / L, corner.xml), with the servo saver and the servo's gears held rigid.
+TIE_ROD_N_PER_M = (None, 8e3, 17e3, 35e3, 1.7e5)
+#: The tread's fore-aft shear, x the committed (a foam-filled tire's patch: not in the seed).
+TREAD_X_FACTORS = (1.0, 2.0, 5.0)
+#: The upper ball joint's springs (corner.xml: 2e5 N/m per axis, chosen), x these: whether a
+#: softer joint brings a mode into the band that the hub z FRF shows. Its first mode is the
+#: wheel's camber, which moves the drive point (the axle bolt's end, 55 mm outboard) most.
+BALL_JOINT_FACTORS = (1.0, 0.1, 0.03, 0.01)
+BAND_HZ = (10.0, 20.0)
+#: The modes listed: from the steer and the roll up past the wheel's camber on its ball joints.
+MODES_HZ = (3.0, 100.0)
+PEAKS_HZ = np.arange(5.0, 25.0 + 1e-9, 0.02)
+PROMINENCE_DB = 0.3
+CORNER_SHARE = 0.5
+#: The first Done-when line: the three peaks within this of the triplet, and of each other
+#: across the stingers.
+TRIPLET_TOLERANCE = 0.05
+STINGER_SPREAD = 0.03
+
+
+def real_parts(
+    stinger: str,
+    bearings: int,
+    reading: str,
+    *,
+    tie_rod_n_per_m: float | None = None,
+    tread_x_factor: float = 1.0,
+    ball_joint_factor: float = 1.0,
+):
+    """The assembled car with real parts (module docstring, 1), the single bearing as
+    ``reading`` says (`BEARINGS`; ignored with two bearings), the steering linkage at
+    ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x ``tread_x_factor`` and
+    the upper ball joint's springs x ``ball_joint_factor``; stuck limit of the physical dissipation. Returns (model, rest state)."""
+    if reading not in BEARINGS:
+        raise ValueError(f"reading must be one of {BEARINGS}, got {reading!r}")
+    edits = []
+    if stinger in STEEL_STINGERS:
+        edits.append(steel_stinger_of_diameter(stinger, STINGER_DIAMETER_M))
+    turns = bearings == 1 and reading == "turns"
+    if turns:
+        edits.append(single_bearing_turning_on_its_rail())
+    m = rig.build(
+        "assembled",
+        stinger=stinger,
+        bearings=bearings,
+        friction=False,
+        dissipation="physical",
+        spec_edit=chained(*edits),
+    )
+    d = settled_data(m)
+    for family, k in section_joint_stiffness().items():
+        m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id], keep_loss=True)
+    m = stiffened(m, d, "corner/bracket_pitch", RIG_FACTOR, keep_loss=True)
+    if bearings == 1 and not turns:
+        m = stiffened(m, d, "plate_pitch", RIG_FACTOR, keep_loss=True)
+    if tie_rod_n_per_m is not None:
+        k0 = m.tendon_stiffness[m.tendon("corner/tierod").id]
+        m = stiffened(m, d, "corner/tierod", tie_rod_n_per_m / k0, keep_loss=True)
+    if tread_x_factor != 1.0:
+        m = stiffened(m, d, "tire/tread_x", tread_x_factor, keep_loss=True)
+    if ball_joint_factor != 1.0:
+        m = stiffened(m, d, "ball joints", ball_joint_factor, keep_loss=True)
+    return m, d
+
+
+def modes(m, d) -> list[dict]:
+    """The modes in `MODES_HZ` of what the rig measures, with their strain shares and the
+    bodies that move most."""
+    rows = []
+    for q in mode_energies(m, d, f_min_hz=MODES_HZ[0], f_max_hz=MODES_HZ[1], driven=True):
+        row = q.row()
+        row["tie_rod"] = round(q.strain("tie rod"), 3)
+        row["tread"] = round(q.strain("tire tread"), 3)
+        row["ball_joints"] = round(q.strain("ball joints"), 3)
+        row["moving"] = {
+            k: round(v, 2) for k, v in sorted(q.kinetic_by_body.items(), key=lambda kv: -kv[1])[:2]
+        }
+        rows.append(row)
+    return rows
+
+
+def hub_peaks_hz(m, d) -> list[float]:
+    """The hub z accelerance's peaks per load-cell force in 5-25 Hz (stuck limit)."""
+    h = measured_frf(m, outputs=["hub:z"], frequency_hz=PEAKS_HZ, data=d)
+    return [
+        round(p.frequency_hz, 2)
+        for p in find_peaks(PEAKS_HZ, np.abs(h.H[:, 0, 0]), min_prominence_db=PROMINENCE_DB)
+    ]
+
+
+#: A mode is a part's own when the part holds at least this share of its strain.
+OWNED_SHARE = 0.2
+
+
+def owned_mode(rows: list[dict], key: str, lowest: bool = False) -> dict | None:
+    """The mode whose strain is most in ``key`` (``"tie_rod"``: the steer; ``"tread"``: the
+    wheel's roll on its tread), or with ``lowest`` the lowest holding `OWNED_SHARE` there
+    (``"ball_joints"``: the camber, the first of the joint's modes); None if none holds
+    `OWNED_SHARE` (the part's mode is outside `MODES_HZ`)."""
+    owned = [r for r in rows if r[key] >= OWNED_SHARE]
+    if not owned:
+        return None
+    return owned[0] if lowest else max(owned, key=lambda r: r[key])
+
+
+def done_when(cases: dict) -> dict:
+    """Issue 29's first Done-when line on one reading: the 10-20 Hz modes with at least
+    `CORNER_SHARE` of their strain in the corner, per configuration; whether the hub peaks
+    in the band are three, each within `TRIPLET_TOLERANCE` of the seed's, per stinger; the
+    largest spread of the band's corner-owned modes across the stingers."""
+    out: dict = {"corner_owned_modes_hz": {}, "triplet_met": {}}
+    for name, case in cases.items():
+        band = [r for r in case["modes"] if BAND_HZ[0] <= r["frequency_hz"] <= BAND_HZ[1]]
+        out["corner_owned_modes_hz"][name] = [
+            r["frequency_hz"] for r in band if r["corner"] >= CORNER_SHARE
+        ]
+        peaks = [f for f in case["hub_peaks_hz"] if BAND_HZ[0] <= f <= BAND_HZ[1]]
+        out["triplet_met"][name] = len(peaks) == len(ARM_PEAKS_HZ) and all(
+            abs(f / t - 1) <= TRIPLET_TOLERANCE for f, t in zip(peaks, ARM_PEAKS_HZ)
+        )
+    owned = [out["corner_owned_modes_hz"][f"{s}_stinger"] for s in ("short", "long", "plastic")]
+    spreads = [
+        max(abs(a / b - 1) for a in fs for b in fs)
+        for fs in zip(*owned)  # the k-th corner-owned mode on every stinger, if each has one
+    ]
+    out["stinger_spread"] = round(max(spreads), 4) if spreads else None
+    out["stinger_spread_met"] = bool(spreads) and max(spreads) <= STINGER_SPREAD
+    return out
+
+
+def evaluate() -> dict:
+    summary: dict = {
+        "fixed": {
+            "stinger_diameter_m": STINGER_DIAMETER_M,
+            "rig_factor": RIG_FACTOR,
+            "arm_joints_n_m_per_rad": {
+                k: round(v, 2) for k, v in section_joint_stiffness().items()
+            },
+        },
+        "readings": {},
+    }
+    committed = rig.build("assembled", stinger="short", friction=False, dissipation="physical")
+    tie_rod_committed = float(committed.tendon_stiffness[committed.tendon("corner/tierod").id])
+    for reading in BEARINGS:
+        cases = {}
+        for name, (stinger, bearings) in CASES.items():
+            m, d = real_parts(stinger, bearings, reading)
+            cases[name] = {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
+        steer = []
+        for k in TIE_ROD_N_PER_M:
+            m, d = real_parts("short", 1, reading, tie_rod_n_per_m=k)
+            q = owned_mode(modes(m, d), "tie_rod")
+            steer.append(
+                {
+                    "tie_rod_n_per_m": round(k or tie_rod_committed, 1),
+                    "frequency_hz": q and q["frequency_hz"],
+                    "corner": q and q["corner"],
+                    "tie_rod": q and q["tie_rod"],
+                }
+            )
+        roll = []
+        for factor in TREAD_X_FACTORS:
+            m, d = real_parts("short", 1, reading, tread_x_factor=factor)
+            q = owned_mode(modes(m, d), "tread")
+            roll.append(
+                {
+                    "tread_x_factor": factor,
+                    "frequency_hz": q and q["frequency_hz"],
+                    "tire": q and q["tire"],
+                    "corner": q and q["corner"],
+                }
+            )
+        camber = []
+        for factor in BALL_JOINT_FACTORS:
+            m, d = real_parts("short", 1, reading, ball_joint_factor=factor)
+            q = owned_mode(modes(m, d), "ball_joints", lowest=True)
+            camber.append(
+                {
+                    "ball_joint_factor": factor,
+                    "frequency_hz": q and q["frequency_hz"],
+                    "corner": q and q["corner"],
+                    "hub_peaks_hz": [
+                        f for f in hub_peaks_hz(m, d) if BAND_HZ[0] <= f <= BAND_HZ[1]
+                    ],
+                }
+            )
+        summary["readings"][reading] = {
+            "cases": cases,
+            "steer_by_tie_rod": steer,
+            "roll_on_tread_by_tread_x": roll,
+            "camber_by_ball_joint": camber,
+            "done_when": done_when(cases),
+        }
+    return summary
+
+
+def _mode_text(r: dict) -> str:
+    return (
+        f"{r['frequency_hz']:.2f} Hz (corner {100 * r['corner']:.0f} %, rig "
+        f"{100 * r['rig']:.0f} %, tire {100 * r['tire']:.0f} %: "
+        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["largest"].items())
+        + ")"
+    )
+
+
+def report_rows(summary: dict) -> list[tuple]:
+    rows = []
+    for reading, r in summary["readings"].items():
+        label = f"single bearing {reading}"
+        for name, case in r["cases"].items():
+            who = label if CASES[name][1] == 1 else "two bearings (locked)"
+            rows.append(
+                (
+                    f"{who}, {name}: modes {MODES_HZ[0]:g}-{MODES_HZ[1]:g} Hz",
+                    "three corner modes at 13.5 / 14.7 / 16.5 Hz (§5.3.1)",
+                    "; ".join(_mode_text(m) for m in case["modes"]) or "none",
+                    "hub z peaks 5-25 Hz: "
+                    + (", ".join(f"{f}" for f in case["hub_peaks_hz"]) or "none"),
+                )
+            )
+        rows.append(
+            (
+                f"{label}: the steer over the steering linkage's range (N/m)",
+                "-",
+                "; ".join(
+                    f"{s['tie_rod_n_per_m']:.4g}: "
+                    + (
+                        f"{s['frequency_hz']} Hz, corner {100 * s['corner']:.0f} %"
+                        if s["frequency_hz"]
+                        else f"above {MODES_HZ[1]:g} Hz"
+                    )
+                    for s in r["steer_by_tie_rod"]
+                ),
+                "short stinger; the mode holding most tie-rod strain",
+            )
+        )
+        rows.append(
+            (
+                f"{label}: the wheel's roll on its tread over the tread's shear (x committed)",
+                "-",
+                "; ".join(
+                    f"x{s['tread_x_factor']:g}: "
+                    + (
+                        f"{s['frequency_hz']} Hz, tire {100 * s['tire']:.0f} %"
+                        if s["frequency_hz"]
+                        else f"above {MODES_HZ[1]:g} Hz"
+                    )
+                    for s in r["roll_on_tread_by_tread_x"]
+                ),
+                "short stinger; the mode holding most tread strain",
+            )
+        )
+        rows.append(
+            (
+                f"{label}: a softer upper ball joint (x its springs): its lowest mode",
+                "-",
+                "; ".join(
+                    f"x{s['ball_joint_factor']:g}: "
+                    + (
+                        f"{s['frequency_hz']} Hz, corner {100 * s['corner']:.0f} %"
+                        if s["frequency_hz"]
+                        else f"above {MODES_HZ[1]:g} Hz"
+                    )
+                    + f", hub z peaks 10-20 Hz {s['hub_peaks_hz'] or 'none'}"
+                    for s in r["camber_by_ball_joint"]
+                ),
+                f"short stinger; the lowest mode with >= {100 * OWNED_SHARE:.0f} % of its strain "
+                "in the ball joint, and the hub z peaks in 10-20 Hz",
+            )
+        )
+        dw = r["done_when"]
+        rows.append(
+            (
+                f"{label}: 10-20 Hz modes with >= 50 % corner strain",
+                "three, staying with the stinger (3 %) and with two bearings",
+                "; ".join(
+                    f"{k}: {', '.join(str(f) for f in v) or 'none'}"
+                    for k, v in dw["corner_owned_modes_hz"].items()
+                ),
+                f"spread across stingers {dw['stinger_spread']}; hub z triplet met: "
+                + (", ".join(k for k, v in dw["triplet_met"].items() if v) or "nowhere"),
+            )
+        )
+    return rows
+
+
+def main(argv=None) -> int:
+    args = parse_study(study_parser(__doc__, "real_parts", df_hz=None), argv)
+    t0 = time.perf_counter()
+    summary = evaluate()
+    summary["wall_s"] = time.perf_counter() - t0
+    write_summary(args.out, summary)
+    return finish_study(
+        args.out,
+        "What real parts put in the 10-20 Hz band",
+        report_rows(summary),
+        notes="Stuck limit of the physical dissipation; modes of what the rig measures "
+        "(`rig.energy.mode_energies`, driven), the parts that hold each; hub z accelerance per "
+        "load-cell force. Arms at their sections, rig stand-ins x"
+        f"{RIG_FACTOR:g}, steel stingers of {1000 * STINGER_DIAMETER_M:g} mm wire. "
+        "Regenerate: `python experiments/investigations/real_parts.py`.",
+        wall_s=summary["wall_s"],
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(run_study(main))

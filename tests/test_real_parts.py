@@ -1,0 +1,128 @@
+"""The real-parts twin of `experiments/investigations/real_parts.py` and the two spec edits it is
+made with (`rig.model.variants`): each edit builds the freedom or the part it says, and the
+investigation's Done-when check reads a known case as it should."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from studies import load_study
+
+import rig
+from rig.errors import ConfigError
+from rig.model.arm_sections import section_joint_stiffness
+from rig.model.variants import (
+    SINGLE_BEARING_RAIL_AXIS,
+    rod_lateral_stiffness_n_per_m,
+    single_bearing_turning_on_its_rail,
+    steel_stinger_of_diameter,
+    stinger_length_m,
+)
+
+
+def test_the_turning_bearing_turns_about_its_rail_and_has_no_tilt():
+    """The plate's new hinge turns it about the rail: a point on the rail stays put however far
+    it turns, a point off it moves round it; the tilt is gone."""
+    m = rig.build("assembled", friction=False, spec_edit=single_bearing_turning_on_its_rail())
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "plate_pitch") == -1
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("settled").id)
+    mujoco.mj_forward(m, d)
+    plate = m.body("bearing_plate").id
+    on_rail = np.array(SINGLE_BEARING_RAIL_AXIS[0])
+    off_rail = on_rail + np.array([0.0, 0.2, 0.0])
+    # The two points fixed in the plate (its frame), then where the turn takes them.
+    local = [d.xmat[plate].reshape(3, 3).T @ (p - d.xpos[plate]) for p in (on_rail, off_rail)]
+
+    def world():
+        return [d.xpos[plate] + d.xmat[plate].reshape(3, 3) @ q for q in local]
+
+    before = world()
+    d.qpos[m.jnt_qposadr[m.joint("plate_yaw").id]] += 0.05
+    mujoco.mj_forward(m, d)
+    after = world()
+    assert np.linalg.norm(after[0] - before[0]) < 1e-12
+    # 0.2 m from the rail, 0.05 rad moves a point 10 mm, round the rail (no vertical motion).
+    moved = after[1] - before[1]
+    assert np.linalg.norm(moved) == pytest.approx(0.2 * 2 * np.sin(0.025), rel=1e-9)
+    assert abs(moved[2]) < 1e-12
+
+
+def test_the_turning_bearing_is_refused_with_two_bearings():
+    with pytest.raises(ConfigError, match="one bearing"):
+        rig.build("assembled", bearings=2, spec_edit=single_bearing_turning_on_its_rail())
+
+
+def test_a_thinner_steel_stinger_is_the_same_rod_thinner():
+    """Both lateral springs at 12 E I / L^3 of the new diameter, their dashpots scaled alike; the
+    axial spring (the load cell's path) unchanged; a plastic stinger or a bad size refused."""
+    committed = rig.build("assembled", stinger="long", friction=False)
+    thin = rig.build(
+        "assembled",
+        stinger="long",
+        friction=False,
+        spec_edit=steel_stinger_of_diameter("long", 0.001),
+    )
+    k = rod_lateral_stiffness_n_per_m(stinger_length_m("long"), 0.001)
+    for name in ("stinger_x", "stinger_y"):
+        a, b = committed.tendon(name).id, thin.tendon(name).id
+        assert thin.tendon_stiffness[b] == pytest.approx(k)
+        assert thin.tendon_damping[b] / thin.tendon_stiffness[b] == pytest.approx(
+            committed.tendon_damping[a] / committed.tendon_stiffness[a]
+        )
+    s = committed.tendon("stinger").id
+    assert thin.tendon_stiffness[s] == committed.tendon_stiffness[s]
+    with pytest.raises(ConfigError, match="not steel"):
+        steel_stinger_of_diameter("plastic", 0.001)
+    with pytest.raises(ConfigError, match="positive"):
+        rod_lateral_stiffness_n_per_m(0.09, 0.0)
+
+
+def test_the_real_parts_twin_has_section_arms_and_stiff_stand_ins():
+    rp = load_study("investigations/real_parts.py")
+    base = rig.build("assembled", friction=False, dissipation="physical")
+    m, _ = rp.real_parts("short", 1, "tilts", tie_rod_n_per_m=17e3, tread_x_factor=2.0)
+    for family, k in section_joint_stiffness().items():
+        assert m.jnt_stiffness[m.joint(family).id] == pytest.approx(k)
+    for joint in ("plate_pitch", "corner/bracket_pitch"):
+        j = base.joint(joint).id
+        assert m.jnt_stiffness[j] == pytest.approx(rp.RIG_FACTOR * base.jnt_stiffness[j])
+    assert m.tendon_stiffness[m.tendon("corner/tierod").id] == pytest.approx(17e3)
+    for side in ("left", "right"):
+        t = base.tendon(f"tire/tread_x_{side}").id
+        assert m.tendon_stiffness[t] == pytest.approx(2.0 * base.tendon_stiffness[t])
+    turning, _ = rp.real_parts("short", 1, "turns")
+    assert mujoco.mj_name2id(turning, mujoco.mjtObj.mjOBJ_JOINT, "plate_yaw") >= 0
+    with pytest.raises(ValueError, match="reading"):
+        rp.real_parts("short", 1, "wobbles")
+
+
+def test_the_done_when_check_reads_a_known_case():
+    """Three corner-owned band modes 1 % apart across the stingers, and hub peaks at the
+    triplet on the short stinger only: corner-owned modes listed, the spread 1 %, met."""
+    rp = load_study("investigations/real_parts.py")
+
+    def case(scale, peaks):
+        modes = [
+            {"frequency_hz": f * scale, "corner": c}
+            for f, c in ((8.0, 0.9), (13.5, 0.6), (14.7, 0.7), (16.5, 0.55), (18.0, 0.2))
+        ]
+        return {"modes": modes, "hub_peaks_hz": peaks}
+
+    cases = {
+        "short_stinger": case(1.0, [13.6, 14.6, 16.4]),
+        "long_stinger": case(1.01, [13.6, 16.4]),
+        "plastic_stinger": case(0.995, [9.0, 13.6, 14.6, 16.4]),
+        "two_bearings": case(1.0, []),
+    }
+    out = rp.done_when(cases)
+    assert out["corner_owned_modes_hz"]["short_stinger"] == [13.5, 14.7, 16.5]
+    assert out["triplet_met"] == {
+        "short_stinger": True,
+        "long_stinger": False,
+        "plastic_stinger": True,  # 9.0 Hz is outside the band
+        "two_bearings": False,
+    }
+    assert out["stinger_spread"] == pytest.approx(1.01 / 0.995 - 1, abs=1e-4)
+    assert out["stinger_spread_met"]
