@@ -47,6 +47,7 @@ __all__ = [
 PARTS: dict[str, tuple[str, ...]] = {
     "bearing friction": ("bearing/", "bearing"),
     "bearing tilt": ("plate_pitch",),
+    "bearing turn": ("plate_yaw",),
     "shock seal": ("corner/seal",),
     "coil-over": ("corner/coilover",),
     "tire static curve": ("tire/static_",),
@@ -67,13 +68,15 @@ PARTS: dict[str, tuple[str, ...]] = {
 
 #: The rig's parts gathered into whose compliance they are: the corner's own (its arms, pivots,
 #: ball joints, hub pins, steering linkage, coil-over and shock), the rig's (stinger, wire,
-#: shaker, the bearing plate, its tilt, and the corner's mount on the plate) and the tire's.
+#: shaker, the bearing plate, its tilt or its turn on the rail, and the corner's mount on the
+#: plate) and the tire's.
 #: A part in none of them (``"other"``: gravity, dead loads) is left out of every side.
 SIDES: dict[str, tuple[str, ...]] = {
     "corner": ("arms", "ball joints", "hub pins", "tie rod", "coil-over", "shock seal"),
     "rig": (
         "bearing friction",
         "bearing tilt",
+        "bearing turn",
         "bracket",
         "stinger",
         "wire",

@@ -13,7 +13,6 @@ import rig
 from rig.errors import ConfigError
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.variants import (
-    SINGLE_BEARING_RAIL_AXIS,
     rod_lateral_stiffness_n_per_m,
     single_bearing_turning_on_its_rail,
     steel_stinger_of_diameter,
@@ -22,15 +21,22 @@ from rig.model.variants import (
 
 
 def test_the_turning_bearing_turns_about_its_rail_and_has_no_tilt():
-    """The plate's new hinge turns it about the rail: a point on the rail stays put however far
-    it turns, a point off it moves round it; the tilt is gone."""
+    """The plate's new hinge turns it about the front rail (rig.xml's ``rail_front``, the
+    single bearing's): its axis is the rail's, a point on the rail stays put however far the
+    plate turns, a point off it moves round it; the tilt is gone."""
     m = rig.build("assembled", friction=False, spec_edit=single_bearing_turning_on_its_rail())
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "plate_pitch") == -1
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("settled").id)
     mujoco.mj_forward(m, d)
+    rail = m.geom("rail_front").id
+    rail_point, rail_axis = d.geom_xpos[rail].copy(), d.geom_xmat[rail].reshape(3, 3)[:, 2]
+    yaw = m.joint("plate_yaw").id
+    assert abs(abs(d.xaxis[yaw] @ rail_axis) - 1) < 1e-12
+    offset = d.xanchor[yaw] - rail_point
+    assert np.linalg.norm(offset - (offset @ rail_axis) * rail_axis) < 1e-9
     plate = m.body("bearing_plate").id
-    on_rail = np.array(SINGLE_BEARING_RAIL_AXIS[0])
+    on_rail = rail_point
     off_rail = on_rail + np.array([0.0, 0.2, 0.0])
     # The two points fixed in the plate (its frame), then where the turn takes them.
     local = [d.xmat[plate].reshape(3, 3).T @ (p - d.xpos[plate]) for p in (on_rail, off_rail)]
@@ -42,7 +48,7 @@ def test_the_turning_bearing_turns_about_its_rail_and_has_no_tilt():
     d.qpos[m.jnt_qposadr[m.joint("plate_yaw").id]] += 0.05
     mujoco.mj_forward(m, d)
     after = world()
-    assert np.linalg.norm(after[0] - before[0]) < 1e-12
+    assert np.linalg.norm(after[0] - before[0]) < 1e-9
     # 0.2 m from the rail, 0.05 rad moves a point 10 mm, round the rail (no vertical motion).
     moved = after[1] - before[1]
     assert np.linalg.norm(moved) == pytest.approx(0.2 * 2 * np.sin(0.025), rel=1e-9)
@@ -75,6 +81,10 @@ def test_a_thinner_steel_stinger_is_the_same_rod_thinner():
     assert thin.tendon_stiffness[s] == committed.tendon_stiffness[s]
     with pytest.raises(ConfigError, match="not steel"):
         steel_stinger_of_diameter("plastic", 0.001)
+    with pytest.raises(ConfigError, match="not the short one"):
+        rig.build(
+            "assembled", stinger="plastic", spec_edit=steel_stinger_of_diameter("short", 1e-3)
+        )
     with pytest.raises(ConfigError, match="positive"):
         rod_lateral_stiffness_n_per_m(0.09, 0.0)
 
@@ -94,13 +104,15 @@ def test_the_real_parts_twin_has_section_arms_and_stiff_stand_ins():
         assert m.tendon_stiffness[t] == pytest.approx(2.0 * base.tendon_stiffness[t])
     turning, _ = rp.real_parts("short", 1, "turns")
     assert mujoco.mj_name2id(turning, mujoco.mjtObj.mjOBJ_JOINT, "plate_yaw") >= 0
-    with pytest.raises(ValueError, match="reading"):
+    with pytest.raises(ConfigError, match="reading"):
         rp.real_parts("short", 1, "wobbles")
 
 
 def test_the_done_when_check_reads_a_known_case():
-    """Three corner-owned band modes 1 % apart across the stingers, and hub peaks at the
-    triplet on the short stinger only: corner-owned modes listed, the spread 1 %, met."""
+    """Three corner-owned band modes on every configuration, 1.5 % apart across the stingers,
+    and the hub triplet on the short and plastic stingers: the modes listed, the spread 1.5 %,
+    not met (the long stinger's hub shows two peaks); a stinger with two corner-owned modes
+    leaves no spread."""
     rp = load_study("investigations/real_parts.py")
 
     def case(scale, peaks):
@@ -125,4 +137,23 @@ def test_the_done_when_check_reads_a_known_case():
         "two_bearings": False,
     }
     assert out["stinger_spread"] == pytest.approx(1.01 / 0.995 - 1, abs=1e-4)
-    assert out["stinger_spread_met"]
+    assert not out["met"]
+    cases["long_stinger"]["hub_peaks_hz"] = [13.6, 14.6, 16.4]
+    assert rp.done_when(cases)["met"]
+    cases["plastic_stinger"]["modes"][2]["corner"] = 0.4
+    two = rp.done_when(cases)
+    assert two["corner_owned_modes_hz"]["plastic_stinger"] == [13.4325, 16.4175]
+    assert two["stinger_spread"] is None and not two["met"]
+
+
+def test_a_parts_mode_is_the_one_it_holds_most_or_the_lowest_it_leads():
+    rp = load_study("investigations/real_parts.py")
+    rows = [
+        {"frequency_hz": 8.0, "parts": {"tie rod": 0.5, "ball joints": 0.25}},
+        {"frequency_hz": 20.0, "parts": {"ball joints": 0.6, "tie rod": 0.3}},
+        {"frequency_hz": 30.0, "parts": {"ball joints": 0.9}},
+    ]
+    assert rp.owned_mode(rows, "tie rod")["frequency_hz"] == 8.0
+    assert rp.owned_mode(rows, "ball joints")["frequency_hz"] == 30.0
+    assert rp.owned_mode(rows, "ball joints", lowest=True)["frequency_hz"] == 20.0
+    assert rp.owned_mode(rows, "tire tread") is None

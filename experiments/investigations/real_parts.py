@@ -39,6 +39,7 @@ import numpy as np
 import rig
 from fbs.peaks import find_peaks
 from rig.energy import mode_energies
+from rig.errors import ConfigError
 from rig.measure.linear import measured_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
@@ -98,11 +99,13 @@ def real_parts(
     ball_joint_factor: float = 1.0,
 ):
     """The assembled car with real parts (module docstring, 1), the single bearing as
-    ``reading`` says (`BEARINGS`; ignored with two bearings), the steering linkage at
-    ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x ``tread_x_factor`` and
-    the upper ball joint's springs x ``ball_joint_factor``; stuck limit of the physical dissipation. Returns (model, rest state)."""
+    ``reading`` says (`BEARINGS`: ``"tilts"`` keeps its tilt `RIG_FACTOR` x as stiff,
+    ``"turns"`` drops the tilt for the turn on the rail; ignored with two bearings), the
+    steering linkage at ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x
+    ``tread_x_factor`` and the upper ball joint's springs x ``ball_joint_factor``; stuck limit
+    of the physical dissipation. Returns (model, rest state)."""
     if reading not in BEARINGS:
-        raise ValueError(f"reading must be one of {BEARINGS}, got {reading!r}")
+        raise ConfigError(f"reading must be one of {BEARINGS}, got {reading!r}")
     edits = []
     if stinger in STEEL_STINGERS:
         edits.append(steel_stinger_of_diameter(stinger, STINGER_DIAMETER_M))
@@ -134,14 +137,18 @@ def real_parts(
 
 
 def modes(m, d) -> list[dict]:
-    """The modes in `MODES_HZ` of what the rig measures, with their strain shares and the
-    bodies that move most."""
+    """The modes in `MODES_HZ` of what the rig measures: frequency, damping, the sides' strain
+    shares (`ModeEnergy.row`), every part's share of at least 0.5 % (largest first) and the
+    two bodies that move most."""
     rows = []
     for q in mode_energies(m, d, f_min_hz=MODES_HZ[0], f_max_hz=MODES_HZ[1], driven=True):
         row = q.row()
-        row["tie_rod"] = round(q.strain("tie rod"), 3)
-        row["tread"] = round(q.strain("tire tread"), 3)
-        row["ball_joints"] = round(q.strain("ball joints"), 3)
+        row["frequency_hz"] = round(q.frequency_hz, 2)
+        row["parts"] = {
+            k: round(v, 3)
+            for k, v in sorted(q.strain_by_part.items(), key=lambda kv: -kv[1])
+            if v >= 0.005
+        }
         row["moving"] = {
             k: round(v, 2) for k, v in sorted(q.kinetic_by_body.items(), key=lambda kv: -kv[1])[:2]
         }
@@ -150,7 +157,7 @@ def modes(m, d) -> list[dict]:
 
 
 def hub_peaks_hz(m, d) -> list[float]:
-    """The hub z accelerance's peaks per load-cell force in 5-25 Hz (stuck limit)."""
+    """The hub z accelerance's peaks per load-cell force on `PEAKS_HZ` (stuck limit)."""
     h = measured_frf(m, outputs=["hub:z"], frequency_hz=PEAKS_HZ, data=d)
     return [
         round(p.frequency_hz, 2)
@@ -162,22 +169,35 @@ def hub_peaks_hz(m, d) -> list[float]:
 OWNED_SHARE = 0.2
 
 
-def owned_mode(rows: list[dict], key: str, lowest: bool = False) -> dict | None:
-    """The mode whose strain is most in ``key`` (``"tie_rod"``: the steer; ``"tread"``: the
-    wheel's roll on its tread), or with ``lowest`` the lowest holding `OWNED_SHARE` there
-    (``"ball_joints"``: the camber, the first of the joint's modes); None if none holds
-    `OWNED_SHARE` (the part's mode is outside `MODES_HZ`)."""
-    owned = [r for r in rows if r[key] >= OWNED_SHARE]
-    if not owned:
+def owned_mode(rows: list[dict], part: str, lowest: bool = False) -> dict | None:
+    """The mode whose strain is most in ``part`` (``"tie rod"``: the steer; ``"tire tread"``:
+    the wheel's roll on its tread) among those holding `OWNED_SHARE` there; with ``lowest``,
+    the lowest mode whose largest part it is (``"ball joints"``: the joint's first mode).
+    None if there is none in `MODES_HZ`."""
+    owned = [r for r in rows if r["parts"].get(part, 0.0) >= OWNED_SHARE]
+    if lowest:
+        owned = [r for r in owned if next(iter(r["parts"])) == part]
+        return owned[0] if owned else None
+    return max(owned, key=lambda r: r["parts"][part], default=None)
+
+
+def spread(frequencies_hz: list[float | None]) -> float | None:
+    """The largest relative difference between the frequencies (None if one is missing)."""
+    if not frequencies_hz or any(f is None for f in frequencies_hz):
         return None
-    return owned[0] if lowest else max(owned, key=lambda r: r[key])
+    return round(max(frequencies_hz) / min(frequencies_hz) - 1, 4)
+
+
+STINGER_CASES = ("short_stinger", "long_stinger", "plastic_stinger")
 
 
 def done_when(cases: dict) -> dict:
-    """Issue 29's first Done-when line on one reading: the 10-20 Hz modes with at least
-    `CORNER_SHARE` of their strain in the corner, per configuration; whether the hub peaks
-    in the band are three, each within `TRIPLET_TOLERANCE` of the seed's, per stinger; the
-    largest spread of the band's corner-owned modes across the stingers."""
+    """Issue 29's first Done-when line on one reading. Per configuration: the 10-20 Hz modes
+    with at least `CORNER_SHARE` of their strain in the corner, and whether the hub z peaks in
+    the band are the seed's three, each within `TRIPLET_TOLERANCE`. The spread of those modes
+    across the stingers, mode by mode, only where every stinger has three. ``met``: three
+    corner-owned modes on every configuration (two bearings too), the triplet at the hub on
+    every stinger, and a spread within `STINGER_SPREAD`."""
     out: dict = {"corner_owned_modes_hz": {}, "triplet_met": {}}
     for name, case in cases.items():
         band = [r for r in case["modes"] if BAND_HZ[0] <= r["frequency_hz"] <= BAND_HZ[1]]
@@ -188,13 +208,16 @@ def done_when(cases: dict) -> dict:
         out["triplet_met"][name] = len(peaks) == len(ARM_PEAKS_HZ) and all(
             abs(f / t - 1) <= TRIPLET_TOLERANCE for f, t in zip(peaks, ARM_PEAKS_HZ)
         )
-    owned = [out["corner_owned_modes_hz"][f"{s}_stinger"] for s in ("short", "long", "plastic")]
-    spreads = [
-        max(abs(a / b - 1) for a in fs for b in fs)
-        for fs in zip(*owned)  # the k-th corner-owned mode on every stinger, if each has one
-    ]
-    out["stinger_spread"] = round(max(spreads), 4) if spreads else None
-    out["stinger_spread_met"] = bool(spreads) and max(spreads) <= STINGER_SPREAD
+    owned = [out["corner_owned_modes_hz"][c] for c in STINGER_CASES]
+    three = all(len(o) == len(ARM_PEAKS_HZ) for o in out["corner_owned_modes_hz"].values())
+    spreads = [spread(list(fs)) for fs in zip(*owned)] if three else []
+    out["stinger_spread"] = max(spreads) if spreads else None
+    out["met"] = (
+        three
+        and all(out["triplet_met"][c] for c in STINGER_CASES)
+        and out["stinger_spread"] is not None
+        and out["stinger_spread"] <= STINGER_SPREAD
+    )
     return out
 
 
@@ -211,54 +234,67 @@ def evaluate() -> dict:
     }
     committed = rig.build("assembled", stinger="short", friction=False, dissipation="physical")
     tie_rod_committed = float(committed.tendon_stiffness[committed.tendon("corner/tierod").id])
+
+    def case(stinger, bearings, reading):
+        m, d = real_parts(stinger, bearings, reading)
+        return {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
+
+    # Two bearings lock the tilt and the turn alike: one case for both readings.
+    locked = case(*CASES["two_bearings"], BEARINGS[0])
     for reading in BEARINGS:
-        cases = {}
-        for name, (stinger, bearings) in CASES.items():
-            m, d = real_parts(stinger, bearings, reading)
-            cases[name] = {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
-        steer = []
+        cases = {
+            name: locked if bearings == 2 else case(stinger, bearings, reading)
+            for name, (stinger, bearings) in CASES.items()
+        }
+        steer, roll, joint = [], [], []
         for k in TIE_ROD_N_PER_M:
-            m, d = real_parts("short", 1, reading, tie_rod_n_per_m=k)
-            q = owned_mode(modes(m, d), "tie_rod")
+            q = owned_mode(modes(*real_parts("short", 1, reading, tie_rod_n_per_m=k)), "tie rod")
             steer.append(
                 {
                     "tie_rod_n_per_m": round(k or tie_rod_committed, 1),
                     "frequency_hz": q and q["frequency_hz"],
                     "corner": q and q["corner"],
-                    "tie_rod": q and q["tie_rod"],
                 }
             )
-        roll = []
         for factor in TREAD_X_FACTORS:
-            m, d = real_parts("short", 1, reading, tread_x_factor=factor)
-            q = owned_mode(modes(m, d), "tread")
+            rows = modes(*real_parts("short", 1, reading, tread_x_factor=factor))
+            q = owned_mode(rows, "tire tread")
             roll.append(
                 {
                     "tread_x_factor": factor,
                     "frequency_hz": q and q["frequency_hz"],
                     "tire": q and q["tire"],
-                    "corner": q and q["corner"],
                 }
             )
-        camber = []
         for factor in BALL_JOINT_FACTORS:
             m, d = real_parts("short", 1, reading, ball_joint_factor=factor)
-            q = owned_mode(modes(m, d), "ball_joints", lowest=True)
-            camber.append(
+            q = owned_mode(modes(m, d), "ball joints", lowest=True)
+            joint.append(
                 {
                     "ball_joint_factor": factor,
                     "frequency_hz": q and q["frequency_hz"],
                     "corner": q and q["corner"],
-                    "hub_peaks_hz": [
+                    "hub_peaks_10_20_hz": [
                         f for f in hub_peaks_hz(m, d) if BAND_HZ[0] <= f <= BAND_HZ[1]
                     ],
                 }
             )
+        by_stinger = {
+            part: {
+                c: (lambda q: q and q["frequency_hz"])(owned_mode(cases[c]["modes"], part))
+                for c in STINGER_CASES
+            }
+            for part in ("tie rod", "tire tread")
+        }
         summary["readings"][reading] = {
             "cases": cases,
+            "steer_hz_by_stinger": by_stinger["tie rod"],
+            "roll_on_tread_hz_by_stinger": by_stinger["tire tread"],
+            "steer_spread": spread(list(by_stinger["tie rod"].values())),
+            "roll_on_tread_spread": spread(list(by_stinger["tire tread"].values())),
             "steer_by_tie_rod": steer,
             "roll_on_tread_by_tread_x": roll,
-            "camber_by_ball_joint": camber,
+            "ball_joint_first_mode": joint,
             "done_when": done_when(cases),
         }
     return summary
@@ -268,39 +304,63 @@ def _mode_text(r: dict) -> str:
     return (
         f"{r['frequency_hz']:.2f} Hz (corner {100 * r['corner']:.0f} %, rig "
         f"{100 * r['rig']:.0f} %, tire {100 * r['tire']:.0f} %: "
-        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["largest"].items())
+        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in list(r["parts"].items())[:3])
         + ")"
     )
 
 
+def _swept(rows: list[dict], key: str, label, share: str) -> str:
+    return "; ".join(
+        f"{label(r[key])}: "
+        + (
+            f"{r['frequency_hz']:.2f} Hz, {share} {100 * r[share]:.0f} %"
+            if r["frequency_hz"]
+            else f"none owned in {MODES_HZ[0]:g}-{MODES_HZ[1]:g} Hz"
+        )
+        for r in rows
+    )
+
+
 def report_rows(summary: dict) -> list[tuple]:
+    band = f"{BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz"
+    seed = f"three corner modes at {' / '.join(f'{f:g}' for f in ARM_PEAKS_HZ)} Hz (§5.3.1)"
+    peaks = f"hub z peaks {PEAKS_HZ[0]:g}-{PEAKS_HZ[-1]:g} Hz: "
     rows = []
     for reading, r in summary["readings"].items():
         label = f"single bearing {reading}"
         for name, case in r["cases"].items():
-            who = label if CASES[name][1] == 1 else "two bearings (locked)"
+            if CASES[name][1] == 2:
+                if reading != BEARINGS[0]:
+                    continue  # the same locked case for both readings
+                who = "two bearings (tilt and turn locked)"
+            else:
+                who = f"{label}, {name.replace('_', ' ')}"
             rows.append(
                 (
-                    f"{who}, {name}: modes {MODES_HZ[0]:g}-{MODES_HZ[1]:g} Hz",
-                    "three corner modes at 13.5 / 14.7 / 16.5 Hz (§5.3.1)",
+                    f"{who}: modes {MODES_HZ[0]:g}-{MODES_HZ[1]:g} Hz",
+                    seed,
                     "; ".join(_mode_text(m) for m in case["modes"]) or "none",
-                    "hub z peaks 5-25 Hz: "
-                    + (", ".join(f"{f}" for f in case["hub_peaks_hz"]) or "none"),
+                    peaks + (", ".join(f"{f}" for f in case["hub_peaks_hz"]) or "none"),
                 )
             )
         rows.append(
             (
+                f"{label}: the steer and the roll on the tread across the stingers",
+                "the band's modes stay with the stinger",
+                "steer "
+                + ", ".join(f"{v}" for v in r["steer_hz_by_stinger"].values())
+                + " Hz; roll "
+                + ", ".join(f"{v}" for v in r["roll_on_tread_hz_by_stinger"].values())
+                + " Hz",
+                f"short, long, plastic; spread steer {r['steer_spread']}, roll "
+                f"{r['roll_on_tread_spread']}",
+            )
+        )
+        rows.append(
+            (
                 f"{label}: the steer over the steering linkage's range (N/m)",
                 "-",
-                "; ".join(
-                    f"{s['tie_rod_n_per_m']:.4g}: "
-                    + (
-                        f"{s['frequency_hz']} Hz, corner {100 * s['corner']:.0f} %"
-                        if s["frequency_hz"]
-                        else f"above {MODES_HZ[1]:g} Hz"
-                    )
-                    for s in r["steer_by_tie_rod"]
-                ),
+                _swept(r["steer_by_tie_rod"], "tie_rod_n_per_m", lambda k: f"{k:.4g}", "corner"),
                 "short stinger; the mode holding most tie-rod strain",
             )
         )
@@ -308,47 +368,44 @@ def report_rows(summary: dict) -> list[tuple]:
             (
                 f"{label}: the wheel's roll on its tread over the tread's shear (x committed)",
                 "-",
-                "; ".join(
-                    f"x{s['tread_x_factor']:g}: "
-                    + (
-                        f"{s['frequency_hz']} Hz, tire {100 * s['tire']:.0f} %"
-                        if s["frequency_hz"]
-                        else f"above {MODES_HZ[1]:g} Hz"
-                    )
-                    for s in r["roll_on_tread_by_tread_x"]
+                _swept(
+                    r["roll_on_tread_by_tread_x"], "tread_x_factor", lambda f: f"x{f:g}", "tire"
                 ),
                 "short stinger; the mode holding most tread strain",
             )
         )
         rows.append(
             (
-                f"{label}: a softer upper ball joint (x its springs): its lowest mode",
+                f"{label}: a softer upper ball joint (x its springs): its first mode",
                 "-",
                 "; ".join(
-                    f"x{s['ball_joint_factor']:g}: "
-                    + (
-                        f"{s['frequency_hz']} Hz, corner {100 * s['corner']:.0f} %"
-                        if s["frequency_hz"]
-                        else f"above {MODES_HZ[1]:g} Hz"
-                    )
-                    + f", hub z peaks 10-20 Hz {s['hub_peaks_hz'] or 'none'}"
-                    for s in r["camber_by_ball_joint"]
+                    _swept([j], "ball_joint_factor", lambda f: f"x{f:g}", "corner")
+                    + f", hub z peaks {band}: "
+                    + (", ".join(str(f) for f in j["hub_peaks_10_20_hz"]) or "none")
+                    for j in r["ball_joint_first_mode"]
                 ),
-                f"short stinger; the lowest mode with >= {100 * OWNED_SHARE:.0f} % of its strain "
-                "in the ball joint, and the hub z peaks in 10-20 Hz",
+                "short stinger; the lowest mode whose largest part is the ball joint",
             )
         )
         dw = r["done_when"]
         rows.append(
             (
-                f"{label}: 10-20 Hz modes with >= 50 % corner strain",
-                "three, staying with the stinger (3 %) and with two bearings",
+                f"{label}: {band} modes with >= {100 * CORNER_SHARE:.0f} % corner strain",
+                f"three, at the hub, within {100 * TRIPLET_TOLERANCE:.0f} % of the seed's and "
+                f"{100 * STINGER_SPREAD:.0f} % across the stingers; three with two bearings",
                 "; ".join(
-                    f"{k}: {', '.join(str(f) for f in v) or 'none'}"
+                    f"{k.replace('_', ' ')}: {', '.join(str(f) for f in v) or 'none'}"
                     for k, v in dw["corner_owned_modes_hz"].items()
                 ),
-                f"spread across stingers {dw['stinger_spread']}; hub z triplet met: "
-                + (", ".join(k for k, v in dw["triplet_met"].items() if v) or "nowhere"),
+                ("met" if dw["met"] else "not met")
+                + "; hub z triplet on: "
+                + (", ".join(k for k, v in dw["triplet_met"].items() if v) or "none")
+                + "; spread across stingers: "
+                + (
+                    f"{dw['stinger_spread']}"
+                    if dw["stinger_spread"] is not None
+                    else "n/a (not three corner-owned modes everywhere)"
+                ),
             )
         )
     return rows

@@ -224,16 +224,24 @@ def steel_stinger_of_diameter(kind: str, diameter_m: float) -> SpecEdit:
     lateral springs at `rod_lateral_stiffness_n_per_m`, their dashpots scaled alike (the same
     steel's loss), its mass and axial spring kept (the fixture's mass holds more than a bare
     rod: the load cell's stud and the bolt's adapter). The configuration must have that
-    stinger."""
+    stinger: its lateral springs are checked against the fixture file's."""
     if kind not in STEEL_STINGERS:
         raise ConfigError(f"stinger {kind!r} is not steel; the steel ones are {STEEL_STINGERS}")
     k = rod_lateral_stiffness_n_per_m(stinger_length_m(kind), diameter_m)
+    k_file = float(
+        numeric(load_spec(f"fixtures/stinger_{kind}.xml"), "lateral_stiffness_n_per_m")[0]
+    )
 
     def edit(spec: mujoco.MjSpec) -> None:
         for name in ("stinger_x", "stinger_y"):
             tendon = spec.tendon(name)
             if tendon is None:
                 raise ModelDataError(f"the spec has no {name!r}: it has no stinger to thin")
+            if not math.isclose(tendon.stiffness[0], k_file, rel_tol=1e-9):
+                raise ConfigError(
+                    f"the configuration's stinger is not the {kind} one (its lateral spring is "
+                    f"{tendon.stiffness[0]:g} N/m, the {kind} stinger's {k_file:g} N/m)"
+                )
             loss_s = tendon.damping[0] / tendon.stiffness[0]
             tendon.stiffness = [k, 0.0, 0.0]
             tendon.damping = [k * loss_s, 0.0, 0.0]
@@ -270,7 +278,8 @@ def single_bearing_turning_on_its_rail(
         if spec.joint("plate_pitch") is None:
             raise ConfigError(
                 "the single bearing's turn on its rail is for one bearing; this configuration "
-                "has no single-bearing tilt (two bearings lock both)"
+                "has no single-bearing tilt to replace (two bearings lock both; the reduced "
+                "twins have neither)"
             )
         without_joints("plate_pitch")(spec)
         add(spec)
