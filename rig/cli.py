@@ -48,7 +48,7 @@ import fbs
 
 from . import __version__
 from .errors import RigError
-from .interrupts import exit_status, restore, terminate_as_interrupt
+from .interrupts import exit_status, restore, signal_received, terminate_as_interrupt
 
 QUANTITIES = ("receptance", "mobility", "accelerance")
 #: The most lines a command takes (a smaller --df than this allows is a typing error).
@@ -1349,14 +1349,25 @@ def main(argv: list[str] | None = None) -> int:
     previous = terminate_as_interrupt()
     formatwarning = warnings.formatwarning
     warnings.formatwarning = _one_line_warning  # warnings read as the CLI's own lines, not source
+
+    def interrupted(interrupt: KeyboardInterrupt) -> int:
+        print(f"rig: interrupted; {_interrupted_hint(args, argv)}", file=sys.stderr)
+        return exit_status(interrupt)
+
     try:
         return commands[args.command](args)
     except (UsageError, RigError, fbs.FBSError) as err:
+        if signal_received() is not None:
+            return interrupted(signal_received())
         print(f"rig: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as interrupt:
-        print(f"rig: interrupted; {_interrupted_hint(args, argv)}", file=sys.stderr)
-        return exit_status(interrupt)
+        return interrupted(interrupt)
+    except Exception:
+        # An interrupt a C extension swallowed into an error of its own (`rig.interrupts`).
+        if signal_received() is None:
+            raise
+        return interrupted(signal_received())
     finally:
         warnings.formatwarning = formatwarning
         restore(previous)

@@ -340,6 +340,34 @@ def test_sigterm_raises_the_interrupt_that_exits_143():
         restore(previous)
 
 
+def test_an_interrupt_a_c_extension_turned_into_its_own_error_still_exits_143(capsys):
+    """A SIGTERM that lands while pybind11 converts a call's arguments comes out as that call's
+    TypeError ("incompatible function arguments", seen on a study stopped while it built a
+    model); the study still says it was interrupted and exits 143. The same TypeError with no
+    signal is a bug and propagates."""
+    import os
+
+    from rig.study.cli import run_study
+
+    def main_swallowing_the_signal():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):  # the handler runs between bytecodes
+                pass
+        except Terminated:
+            raise TypeError("incompatible function arguments") from None
+        return 0
+
+    assert run_study(main_swallowing_the_signal) == 143
+    assert "interrupted" in capsys.readouterr().err
+
+    def main_with_a_bug():
+        raise TypeError("incompatible function arguments")
+
+    with pytest.raises(TypeError):
+        run_study(main_with_a_bug)
+
+
 def test_force_replaces_a_damaged_out_and_a_refused_test_leaves_the_old_file(tmp_path, capsys):
     """--force writes over a damaged file; a test refused after the build (the armature past
     its stroke) leaves what --out held as it was, even with --force."""

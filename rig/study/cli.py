@@ -122,20 +122,30 @@ def run_study(main, argv=None) -> int:
     import fbs
 
     from ..errors import RigError
-    from ..interrupts import exit_status, restore, terminate_as_interrupt
+    from ..interrupts import exit_status, restore, signal_received, terminate_as_interrupt
 
-    previous = terminate_as_interrupt()
-    try:
-        return main() if argv is None else main(argv)
-    except (RigError, fbs.FBSError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt as interrupt:
+    def interrupted(interrupt: KeyboardInterrupt) -> int:
         print(
             "interrupted: the study did not finish; what is in its output folder is from an earlier run, or only partly "
             "from this one (each file is written whole); run it again",
             file=sys.stderr,
         )
         return exit_status(interrupt)
+
+    previous = terminate_as_interrupt()
+    try:
+        return main() if argv is None else main(argv)
+    except (RigError, fbs.FBSError) as err:
+        if signal_received() is not None:
+            return interrupted(signal_received())
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as interrupt:
+        return interrupted(interrupt)
+    except Exception:
+        # An interrupt a C extension swallowed into an error of its own (`rig.interrupts`).
+        if signal_received() is None:
+            raise
+        return interrupted(signal_received())
     finally:
         restore(previous)
