@@ -157,3 +157,31 @@ def test_a_parts_mode_is_the_one_it_holds_most_or_the_lowest_it_leads():
     assert rp.owned_mode(rows, "ball joints")["frequency_hz"] == 30.0
     assert rp.owned_mode(rows, "ball joints", lowest=True)["frequency_hz"] == 20.0
     assert rp.owned_mode(rows, "tire tread") is None
+
+
+def test_caster_moves_the_upper_joint_back_and_turns_the_kingpin_along_the_joint_line():
+    """The built car's kingpin runs through both ball joints at the caster asked (the side
+    view), its inclination (the front view) unchanged, and the upper joint's springs still
+    centred on it; a caster out of range is refused."""
+    from rig.model.build import build_spec
+    from rig.model.variants import caster_deg, with_caster
+
+    spec, _ = build_spec("assembled")
+    before = caster_deg(spec)
+    with_caster(12.0)(spec)
+    assert caster_deg(spec) == pytest.approx(12.0)
+    assert before == pytest.approx(3.52, abs=0.01)  # corner.xml's hardpoints
+    m = rig.build("assembled", friction=False, spec_edit=with_caster(12.0))
+    base = rig.build("assembled", friction=False)
+    axis = m.jnt_axis[m.joint("corner/kingpin").id]
+    lower, upper = m.site("corner/lbj").pos, m.site("corner/ubj").pos
+    line = (upper - lower) / np.linalg.norm(upper - lower)
+    assert np.allclose(axis, line, atol=1e-12)
+    assert np.degrees(np.arctan2(-line[0], line[2])) == pytest.approx(12.0)
+    b_line = base.site("corner/ubj").pos - base.site("corner/lbj").pos
+    assert axis[1] / axis[2] == pytest.approx(b_line[1] / b_line[2])  # inclination kept
+    for name in ("corner/ubj_upright_xp", "corner/ubj_upright_zn"):
+        shift = m.site(name).pos - base.site(name).pos
+        assert np.allclose(shift, m.site("corner/ubj").pos - base.site("corner/ubj").pos)
+    with pytest.raises(ConfigError, match="caster"):
+        with_caster(45.0)

@@ -23,7 +23,8 @@ the bracket's rocking). Here every one of them is a real part:
    short, long and plastic stingers and with two bearings; the steer mode over the range a
    steering linkage could have (`TIE_ROD_N_PER_M`: from a soft servo saver to the plastic rod
    alone), the wheel's roll on its tread over a range of tread shear (`TREAD_X_FACTORS`) and its
-   camber on a softer upper ball joint (`BALL_JOINT_FACTORS`); and
+   first mode on a softer upper ball joint (`BALL_JOINT_FACTORS`); the steer with more caster
+   (`CASTER_DEG`, `rig.model.variants.with_caster`); and
    the first Done-when line of issue 29 checked on each reading (`done_when`).
 
     python experiments/investigations/real_parts.py [--out DIR]
@@ -48,6 +49,7 @@ from rig.model.variants import (
     chained,
     single_bearing_turning_on_its_rail,
     steel_stinger_of_diameter,
+    with_caster,
 )
 from rig.seed import ARM_PEAKS_HZ
 from rig.sensitivity import stiffened
@@ -77,6 +79,11 @@ TREAD_X_FACTORS = (1.0, 2.0, 5.0)
 #: softer joint brings a mode into the band that the hub z FRF shows. Its first mode is the
 #: wheel's camber, which moves the drive point (the axle bolt's end, 55 mm outboard) most.
 BALL_JOINT_FACTORS = (1.0, 0.1, 0.03, 0.01)
+#: The kingpin's caster (deg; None: corner.xml's 3.5, chosen), with the steering linkage at each
+#: of `CASTER_TIE_RODS_N_PER_M`: through the caster the steer moves the axle bolt's end
+#: vertically, which is what the hub z FRF sees. A truck's caster is some degrees to tens.
+CASTER_DEG = (None, 8.0, 12.0, 16.0)
+CASTER_TIE_RODS_N_PER_M = (8e3, 17e3)
 BAND_HZ = (10.0, 20.0)
 #: The modes listed: from the steer and the roll up past the wheel's camber on its ball joints.
 MODES_HZ = (3.0, 100.0)
@@ -97,13 +104,15 @@ def real_parts(
     tie_rod_n_per_m: float | None = None,
     tread_x_factor: float = 1.0,
     ball_joint_factor: float = 1.0,
+    caster_deg: float | None = None,
 ):
     """The assembled car with real parts (module docstring, 1), the single bearing as
     ``reading`` says (`BEARINGS`: ``"tilts"`` keeps its tilt `RIG_FACTOR` x as stiff,
     ``"turns"`` drops the tilt for the turn on the rail; ignored with two bearings), the
     steering linkage at ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x
-    ``tread_x_factor`` and the upper ball joint's springs x ``ball_joint_factor``; stuck limit
-    of the physical dissipation. Returns (model, rest state)."""
+    ``tread_x_factor``, the upper ball joint's springs x ``ball_joint_factor`` and the
+    kingpin's caster at ``caster_deg`` (None: corner.xml's); stuck limit of the physical
+    dissipation. Returns (model, rest state)."""
     if reading not in BEARINGS:
         raise ConfigError(f"reading must be one of {BEARINGS}, got {reading!r}")
     edits = []
@@ -112,6 +121,8 @@ def real_parts(
     turns = bearings == 1 and reading == "turns"
     if turns:
         edits.append(single_bearing_turning_on_its_rail())
+    if caster_deg is not None:
+        edits.append(with_caster(caster_deg))
     m = rig.build(
         "assembled",
         stinger=stinger,
@@ -279,6 +290,22 @@ def evaluate() -> dict:
                     ],
                 }
             )
+        caster = []
+        for angle in CASTER_DEG:
+            for k in CASTER_TIE_RODS_N_PER_M:
+                m, d = real_parts("short", 1, reading, tie_rod_n_per_m=k, caster_deg=angle)
+                q = owned_mode(modes(m, d), "tie rod")
+                caster.append(
+                    {
+                        "caster_deg": angle,
+                        "tie_rod_n_per_m": k,
+                        "steer_hz": q and q["frequency_hz"],
+                        "corner": q and q["corner"],
+                        "hub_peaks_10_20_hz": [
+                            f for f in hub_peaks_hz(m, d) if BAND_HZ[0] <= f <= BAND_HZ[1]
+                        ],
+                    }
+                )
         by_stinger = {
             part: {
                 c: (lambda q: q and q["frequency_hz"])(owned_mode(cases[c]["modes"], part))
@@ -295,6 +322,7 @@ def evaluate() -> dict:
             "steer_by_tie_rod": steer,
             "roll_on_tread_by_tread_x": roll,
             "ball_joint_first_mode": joint,
+            "steer_by_caster": caster,
             "done_when": done_when(cases),
         }
     return summary
@@ -385,6 +413,20 @@ def report_rows(summary: dict) -> list[tuple]:
                     for j in r["ball_joint_first_mode"]
                 ),
                 "short stinger; the lowest mode whose largest part is the ball joint",
+            )
+        )
+        rows.append(
+            (
+                f"{label}: the kingpin's caster (deg) and the steering linkage (N/m)",
+                "-",
+                "; ".join(
+                    f"{c['caster_deg'] or 'committed'} deg, {c['tie_rod_n_per_m']:.3g}: steer "
+                    + (f"{c['steer_hz']:.2f} Hz" if c["steer_hz"] else "none owned")
+                    + f", hub z peaks {band}: "
+                    + (", ".join(str(f) for f in c["hub_peaks_10_20_hz"]) or "none")
+                    for c in r["steer_by_caster"]
+                ),
+                "short stinger; through the caster the steer moves the axle bolt's end vertically",
             )
         )
         dw = r["done_when"]
