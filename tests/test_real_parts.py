@@ -185,3 +185,14 @@ def test_caster_moves_the_upper_joint_back_and_turns_the_kingpin_along_the_joint
         assert np.allclose(shift, m.site("corner/ubj").pos - base.site("corner/ubj").pos)
     with pytest.raises(ConfigError, match="caster"):
         with_caster(45.0)
+
+
+def test_the_triplet_miss_is_zero_at_the_triplet_and_charges_each_missing_peak():
+    rp = load_study("investigations/real_parts.py")
+    assert rp.triplet_miss([9.0, 13.5, 14.7, 16.5, 21.0]) == 0.0  # outside the band ignored
+    assert rp.triplet_miss([13.5, 14.0, 14.7, 16.5]) == 0.0  # the best three of four
+    assert rp.triplet_miss([13.5, 16.5]) == pytest.approx(rp.MISSING_PEAK_COST)
+    assert rp.triplet_miss([]) == pytest.approx(3 * rp.MISSING_PEAK_COST)
+    # in order: 14.7 against 13.5, 14.85 against 14.7
+    expected = (14.7 / 13.5 - 1) ** 2 + (14.85 / 14.7 - 1) ** 2
+    assert rp.triplet_miss([14.85, 14.7, 16.5]) == pytest.approx(expected)

@@ -26,12 +26,16 @@ the bracket's rocking). Here every one of them is a real part:
    first mode on a softer upper ball joint (`BALL_JOINT_FACTORS`); the steer with more caster
    (`CASTER_DEG`, `rig.model.variants.with_caster`); and
    the first Done-when line of issue 29 checked on each reading (`done_when`).
+4. **With ``--search``**, the point in real parts' ranges (`SEARCH_BOUNDS`) whose hub peaks come
+   nearest the seed's triplet on the short and the long stinger (`search`: differential
+   evolution, a light search, not a proof), and the Done-when check there.
 
-    python experiments/investigations/real_parts.py [--out DIR]
+    python experiments/investigations/real_parts.py [--out DIR] [--search]
 """
 
 from __future__ import annotations
 
+import itertools
 import sys
 import time
 
@@ -201,6 +205,103 @@ def spread(frequencies_hz: list[float | None]) -> float | None:
 
 STINGER_CASES = ("short_stinger", "long_stinger", "plastic_stinger")
 
+#: ``--search``: bounds of what real parts could have (log-uniform but the caster): the caster
+#: (deg), the steering linkage (N/m), the tread's fore-aft and lateral shear and the upper ball
+#: joint's springs (x committed), the bracket's rocking and the single bearing's tilt (x their
+#: fitted stiffness: a plastic bulkhead bolted on, a block of two bushings, at least 3x as stiff
+#: as the fitted stand-ins).
+SEARCH_BOUNDS = {
+    "caster_deg": (3.0, 20.0),
+    "tie_rod_n_per_m": (5e3, 4e4),
+    "tread_x_factor": (1.0, 6.0),
+    "tread_y_factor": (0.3, 3.0),
+    "ball_joint_factor": (0.03, 1.0),
+    "bracket_factor": (3.0, 100.0),
+    "tilt_factor": (3.0, 100.0),
+}
+#: Differential evolution's population (x the parameters) and generations; its seed.
+SEARCH_POPULATION, SEARCH_GENERATIONS, SEARCH_SEED = 6, 12, 1
+#: A target peak left without one costs this (a 30 % miss).
+MISSING_PEAK_COST = 0.3**2
+
+
+def triplet_miss(peaks_hz: list[float]) -> float:
+    """Squared relative misses of the seed's triplet by the hub peaks in the band, in order,
+    the best three (or each target's nearest, `MISSING_PEAK_COST` for each one short)."""
+    found = sorted(f for f in peaks_hz if BAND_HZ[0] <= f <= BAND_HZ[1])
+    targets = ARM_PEAKS_HZ
+    if len(found) >= len(targets):
+        return min(
+            sum((f / t - 1) ** 2 for f, t in zip(c, targets))
+            for c in itertools.combinations(found, len(targets))
+        )
+    near = sum(min((f / t - 1) ** 2 for t in targets) for f in found)
+    return near + (len(targets) - len(found)) * MISSING_PEAK_COST
+
+
+def search_car(p: dict[str, float], stinger: str, bearings: int = 1):
+    """The tilting-bearing real-parts car at a search point ``p`` (`SEARCH_BOUNDS`' keys)."""
+    m, d = real_parts(
+        stinger,
+        bearings,
+        "tilts",
+        tie_rod_n_per_m=p["tie_rod_n_per_m"],
+        tread_x_factor=p["tread_x_factor"],
+        ball_joint_factor=p["ball_joint_factor"],
+        caster_deg=p["caster_deg"],
+    )
+    m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"], keep_loss=True)
+    m = stiffened(m, d, "corner/bracket_pitch", p["bracket_factor"] / RIG_FACTOR, keep_loss=True)
+    if bearings == 1:
+        m = stiffened(m, d, "plate_pitch", p["tilt_factor"] / RIG_FACTOR, keep_loss=True)
+    return m, d
+
+
+def search() -> dict:
+    """The real-parts car nearest the seed's triplet at the hub: differential evolution over
+    `SEARCH_BOUNDS` (deterministic: a fixed seed, one worker) on `triplet_miss` of the short
+    and the long stinger's hub z peaks, stuck limit, the bearing tilting. A light search, not
+    a proof that no real point exists. The best point's modes and peaks on every
+    configuration, and the Done-when check there."""
+    from scipy.optimize import differential_evolution
+
+    names = list(SEARCH_BOUNDS)
+    logs = {n for n in names if n != "caster_deg"}
+    bounds = [tuple(np.log(b)) if n in logs else SEARCH_BOUNDS[n] for n, b in SEARCH_BOUNDS.items()]
+
+    def point(x) -> dict[str, float]:
+        return {n: float(np.exp(v)) if n in logs else float(v) for n, v in zip(names, x)}
+
+    evaluations = [0]
+
+    def cost(x) -> float:
+        evaluations[0] += 1
+        p = point(x)
+        return sum(triplet_miss(hub_peaks_hz(*search_car(p, s))) for s in ("short", "long"))
+
+    found = differential_evolution(
+        cost,
+        bounds,
+        popsize=SEARCH_POPULATION,
+        maxiter=SEARCH_GENERATIONS,
+        seed=SEARCH_SEED,
+        polish=False,
+        workers=1,
+    )
+    best = point(found.x)
+    cases = {}
+    for name, (stinger, bearings) in CASES.items():
+        m, d = search_car(best, stinger, bearings)
+        cases[name] = {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
+    return {
+        "bounds": SEARCH_BOUNDS,
+        "evaluations": evaluations[0],
+        "cost": round(float(found.fun), 5),
+        "best": {k: round(v, 4) for k, v in best.items()},
+        "cases": cases,
+        "done_when": done_when(cases),
+    }
+
 
 def done_when(cases: dict) -> dict:
     """Issue 29's first Done-when line on one reading. Per configuration: the 10-20 Hz modes
@@ -232,7 +333,7 @@ def done_when(cases: dict) -> dict:
     return out
 
 
-def evaluate() -> dict:
+def evaluate(with_search: bool = False) -> dict:
     summary: dict = {
         "fixed": {
             "stinger_diameter_m": STINGER_DIAMETER_M,
@@ -325,6 +426,8 @@ def evaluate() -> dict:
             "steer_by_caster": caster,
             "done_when": done_when(cases),
         }
+    if with_search:
+        summary["search"] = search()
     return summary
 
 
@@ -450,13 +553,41 @@ def report_rows(summary: dict) -> list[tuple]:
                 ),
             )
         )
+    if "search" in summary:
+        found = summary["search"]
+        dw = found["done_when"]
+        rows.append(
+            (
+                f"search over real parts' ranges ({found['evaluations']} evaluations, cost "
+                f"{found['cost']})",
+                "the triplet at the hub, short and long stinger",
+                ", ".join(f"{k} {v:.4g}" for k, v in found["best"].items()),
+                "; ".join(
+                    f"{k.replace('_', ' ')}: "
+                    + (", ".join(str(f) for f in c["hub_peaks_hz"]) or "none")
+                    for k, c in found["cases"].items()
+                )
+                + "; corner-owned band modes: "
+                + "; ".join(
+                    f"{k.replace('_', ' ')} {', '.join(str(f) for f in v) or 'none'}"
+                    for k, v in dw["corner_owned_modes_hz"].items()
+                ),
+            )
+        )
     return rows
 
 
 def main(argv=None) -> int:
-    args = parse_study(study_parser(__doc__, "real_parts", df_hz=None), argv)
+    parser = study_parser(__doc__, "real_parts", df_hz=None)
+    parser.add_argument(
+        "--search",
+        action="store_true",
+        help="also search the real parts' ranges (SEARCH_BOUNDS) for the triplet at the hub "
+        "(a few minutes)",
+    )
+    args = parse_study(parser, argv)
     t0 = time.perf_counter()
-    summary = evaluate()
+    summary = evaluate(with_search=args.search)
     summary["wall_s"] = time.perf_counter() - t0
     write_summary(args.out, summary)
     return finish_study(
