@@ -35,22 +35,28 @@ def _raise_interrupt(signum, frame):
 def terminate_as_interrupt():
     """Make SIGTERM raise `Terminated` (a `KeyboardInterrupt`) and Ctrl-C its
     `KeyboardInterrupt`, each recorded (`signal_received`); returns the previous handlers for
-    `restore` (None off the main thread, where signals cannot be set: nothing changes there)."""
-    _received.clear()
+    `restore` (None off the main thread, where signals cannot be set: nothing changes there).
+    Ctrl-C is taken over only from Python's own handler: a command started with SIGINT ignored
+    (a shell's background job) keeps ignoring it."""
     try:
-        return (
-            signal.signal(signal.SIGTERM, _raise_terminated),
-            signal.signal(signal.SIGINT, _raise_interrupt),
-        )
+        previous_term = signal.signal(signal.SIGTERM, _raise_terminated)
     except ValueError:
         return None
+    previous_int = signal.getsignal(signal.SIGINT)
+    if previous_int is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _raise_interrupt)
+    _received.clear()
+    return previous_term, previous_int
 
 
 def restore(previous) -> None:
-    """Put back the handlers `terminate_as_interrupt` replaced."""
-    if previous is not None:
-        signal.signal(signal.SIGTERM, previous[0])
-        signal.signal(signal.SIGINT, previous[1])
+    """Put back the handlers `terminate_as_interrupt` replaced (one set outside Python, which
+    Python cannot name, is left as it is)."""
+    if previous is None:
+        return
+    for signum, handler in zip((signal.SIGTERM, signal.SIGINT), previous):
+        if handler is not None:
+            signal.signal(signum, handler)
 
 
 def signal_received() -> KeyboardInterrupt | None:

@@ -367,6 +367,40 @@ def test_an_interrupt_a_c_extension_turned_into_its_own_error_still_exits_143(ca
     with pytest.raises(TypeError):
         run_study(main_with_a_bug)
 
+    def main_swallowing_ctrl_c():
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):
+                pass
+        except KeyboardInterrupt:
+            raise TypeError("incompatible function arguments") from None
+        return 0
+
+    before = signal.getsignal(signal.SIGINT)
+    assert run_study(main_swallowing_ctrl_c) == 130
+    assert signal.getsignal(signal.SIGINT) is before  # put back as it was
+
+
+def test_the_rig_command_reports_a_swallowed_interrupt_as_the_interrupt(monkeypatch, capsys):
+    """The `rig` CLI does as a study does: a SIGTERM turned into a C extension's TypeError
+    exits 143 with its one interrupted line."""
+    import os
+
+    from rig import cli
+
+    def swallowing(args):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):
+                pass
+        except Terminated:
+            raise TypeError("incompatible function arguments") from None
+        return 0
+
+    monkeypatch.setattr(cli, "cmd_modes", swallowing)
+    assert cli.main(["modes", "assembled"]) == 143
+    assert "interrupted" in capsys.readouterr().err
+
 
 def test_force_replaces_a_damaged_out_and_a_refused_test_leaves_the_old_file(tmp_path, capsys):
     """--force writes over a damaged file; a test refused after the build (the armature past

@@ -180,7 +180,7 @@ def test_caster_moves_the_upper_joint_back_and_turns_the_kingpin_along_the_joint
     assert np.degrees(np.arctan2(-line[0], line[2])) == pytest.approx(12.0)
     b_line = base.site("corner/ubj").pos - base.site("corner/lbj").pos
     assert axis[1] / axis[2] == pytest.approx(b_line[1] / b_line[2])  # inclination kept
-    for name in ("corner/ubj_upright_xp", "corner/ubj_upright_zn"):
+    for name in ("corner/ubj_upright_xp", "corner/ubj_upright_zn", "corner/acc_uca_hub"):
         shift = m.site(name).pos - base.site(name).pos
         assert np.allclose(shift, m.site("corner/ubj").pos - base.site("corner/ubj").pos)
     with pytest.raises(ConfigError, match="caster"):
@@ -193,6 +193,9 @@ def test_the_triplet_miss_is_zero_at_the_triplet_and_charges_each_missing_peak()
     assert rp.triplet_miss([13.5, 14.0, 14.7, 16.5]) == 0.0  # the best three of four
     assert rp.triplet_miss([13.5, 16.5]) == pytest.approx(rp.MISSING_PEAK_COST)
     assert rp.triplet_miss([]) == pytest.approx(3 * rp.MISSING_PEAK_COST)
+    # Two peaks near one target: one takes it, the other the next (each target one peak).
+    expected_two = (13.6 / 14.7 - 1) ** 2 + rp.MISSING_PEAK_COST
+    assert rp.triplet_miss([13.5, 13.6]) == pytest.approx(expected_two)
     # in order: 14.7 against 13.5, 14.85 against 14.7
     expected = (14.7 / 13.5 - 1) ** 2 + (14.85 / 14.7 - 1) ** 2
     assert rp.triplet_miss([14.85, 14.7, 16.5]) == pytest.approx(expected)

@@ -226,8 +226,9 @@ MISSING_PEAK_COST = 0.3**2
 
 
 def triplet_miss(peaks_hz: list[float]) -> float:
-    """Squared relative misses of the seed's triplet by the hub peaks in the band, in order,
-    the best three (or each target's nearest, `MISSING_PEAK_COST` for each one short)."""
+    """Squared relative misses of the seed's triplet by the hub peaks in the band, matched in
+    order: the best three peaks, or with fewer peaks the best targets for them (each target
+    one peak at most) and `MISSING_PEAK_COST` for each target left."""
     found = sorted(f for f in peaks_hz if BAND_HZ[0] <= f <= BAND_HZ[1])
     targets = ARM_PEAKS_HZ
     if len(found) >= len(targets):
@@ -235,7 +236,13 @@ def triplet_miss(peaks_hz: list[float]) -> float:
             sum((f / t - 1) ** 2 for f, t in zip(c, targets))
             for c in itertools.combinations(found, len(targets))
         )
-    near = sum(min((f / t - 1) ** 2 for t in targets) for f in found)
+    near = min(
+        (
+            sum((f / t - 1) ** 2 for f, t in zip(found, c))
+            for c in itertools.combinations(targets, len(found))
+        ),
+        default=0.0,
+    )
     return near + (len(targets) - len(found)) * MISSING_PEAK_COST
 
 
@@ -273,11 +280,15 @@ def search() -> dict:
         return {n: float(np.exp(v)) if n in logs else float(v) for n, v in zip(names, x)}
 
     evaluations = [0]
+    most_band_peaks = [0]  # the fewest band peaks of the two stingers, most over the search
 
     def cost(x) -> float:
         evaluations[0] += 1
         p = point(x)
-        return sum(triplet_miss(hub_peaks_hz(*search_car(p, s))) for s in ("short", "long"))
+        peaks = [hub_peaks_hz(*search_car(p, s)) for s in ("short", "long")]
+        band = min(sum(BAND_HZ[0] <= f <= BAND_HZ[1] for f in fs) for fs in peaks)
+        most_band_peaks[0] = max(most_band_peaks[0], band)
+        return sum(triplet_miss(fs) for fs in peaks)
 
     found = differential_evolution(
         cost,
@@ -295,7 +306,11 @@ def search() -> dict:
         cases[name] = {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
     return {
         "bounds": SEARCH_BOUNDS,
+        "population": SEARCH_POPULATION,
+        "generations": SEARCH_GENERATIONS,
+        "seed": SEARCH_SEED,
         "evaluations": evaluations[0],
+        "most_band_peaks_on_both_stingers": most_band_peaks[0],
         "cost": round(float(found.fun), 5),
         "best": {k: round(v, 4) for k, v in best.items()},
         "cases": cases,
@@ -523,7 +538,8 @@ def report_rows(summary: dict) -> list[tuple]:
                 f"{label}: the kingpin's caster (deg) and the steering linkage (N/m)",
                 "-",
                 "; ".join(
-                    f"{c['caster_deg'] or 'committed'} deg, {c['tie_rod_n_per_m']:.3g}: steer "
+                    (f"{c['caster_deg']:g}" if c["caster_deg"] else "committed")
+                    + f" deg, {c['tie_rod_n_per_m']:.0f}: steer "
                     + (f"{c['steer_hz']:.2f} Hz" if c["steer_hz"] else "none owned")
                     + f", hub z peaks {band}: "
                     + (", ".join(str(f) for f in c["hub_peaks_10_20_hz"]) or "none")
@@ -559,10 +575,13 @@ def report_rows(summary: dict) -> list[tuple]:
         rows.append(
             (
                 f"search over real parts' ranges ({found['evaluations']} evaluations, cost "
-                f"{found['cost']})",
+                f"{found['cost']}; at most {found['most_band_peaks_on_both_stingers']} hub "
+                f"peaks in {BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz on both stingers at any point)",
                 "the triplet at the hub, short and long stinger",
                 ", ".join(f"{k} {v:.4g}" for k, v in found["best"].items()),
-                "; ".join(
+                ("Done-when line met" if dw["met"] else "Done-when line not met")
+                + f"; hub z peaks {PEAKS_HZ[0]:g}-{PEAKS_HZ[-1]:g} Hz at the best point: "
+                + "; ".join(
                     f"{k.replace('_', ' ')}: "
                     + (", ".join(str(f) for f in c["hub_peaks_hz"]) or "none")
                     for k, c in found["cases"].items()

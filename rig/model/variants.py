@@ -290,10 +290,12 @@ def single_bearing_turning_on_its_rail(
     return edit
 
 
-#: The upper ball joint's sites (the arm's ball and the upright's six spring ends around it),
-#: moved together when the joint moves.
-UPPER_BALL_JOINT_SITES = ("corner/ubj",) + tuple(
-    f"corner/ubj_upright_{axis}{sign}" for axis in "xyz" for sign in "pn"
+#: The upper ball joint's sites (the arm's ball, the upright's six spring ends around it and
+#: the accelerometer on the arm's hub end), moved together when the joint moves.
+UPPER_BALL_JOINT_SITES = (
+    ("corner/ubj",)
+    + tuple(f"corner/ubj_upright_{axis}{sign}" for axis in "xyz" for sign in "pn")
+    + ("corner/acc_uca_hub",)
 )
 
 
@@ -315,13 +317,17 @@ def with_caster(angle_deg: float) -> SpecEdit:
     """An edit giving the kingpin ``angle_deg`` of caster: the upper ball joint moved fore-aft
     (with the upright's spring ends around it) until the lower-to-upper joint line tilts that
     far back, and the kingpin hinge along that line. The kingpin's inclination in the front
-    view is kept; the arm's geoms (drawing only) stay where they were. Caster is a hardpoint
+    view is kept; the arm's and the upright's geoms (drawing only) and inertias stay where
+    they were (a shift of millimetres to a couple of centimetres). Caster is a hardpoint
     the seed does not give (corner.xml has 3.5 deg, chosen); through it the wheel's steer moves
     the axle bolt's end up and down."""
     if not -30.0 < angle_deg < 30.0:
         raise ConfigError(f"caster must be within +-30 deg, got {angle_deg}")
 
     def edit(spec: mujoco.MjSpec) -> None:
+        kingpin = spec.joint("corner/kingpin")
+        if kingpin is None:
+            raise ModelDataError("the spec has no corner/kingpin to turn")
         lower, upper = _ball_joints(spec)
         height = upper[2] - lower[2]
         dx = lower[0] - height * math.tan(math.radians(angle_deg)) - upper[0]
@@ -330,9 +336,6 @@ def with_caster(angle_deg: float) -> SpecEdit:
             if site is None:
                 raise ModelDataError(f"the spec has no {name!r} to move with the upper joint")
             site.pos = [site.pos[0] + dx, site.pos[1], site.pos[2]]
-        kingpin = spec.joint("corner/kingpin")
-        if kingpin is None:
-            raise ModelDataError("the spec has no corner/kingpin to turn")
         line = [u - v for u, v in zip(spec.site("corner/ubj").pos, lower)]
         norm = math.sqrt(sum(c * c for c in line))
         kingpin.axis = [c / norm for c in line]
