@@ -340,25 +340,31 @@ def test_sigterm_raises_the_interrupt_that_exits_143():
         restore(previous)
 
 
-def test_an_interrupt_a_c_extension_turned_into_its_own_error_still_exits_143(capsys):
-    """A SIGTERM that lands while pybind11 converts a call's arguments comes out as that call's
-    TypeError ("incompatible function arguments", seen on a study stopped while it built a
-    model); the study still says it was interrupted and exits 143. The same TypeError with no
-    signal is a bug and propagates."""
+def _swallowing(signum: int):
+    """A command body that sends itself ``signum`` and, as pybind11 does with an interrupt
+    raised while it converts a call's arguments, turns the interrupt into a TypeError."""
     import os
 
-    from rig.study.cli import run_study
-
-    def main_swallowing_the_signal():
+    def body(*_):
         try:
-            os.kill(os.getpid(), signal.SIGTERM)
+            os.kill(os.getpid(), signum)
             for _ in range(1000):  # the handler runs between bytecodes
                 pass
-        except Terminated:
+        except KeyboardInterrupt:
             raise TypeError("incompatible function arguments") from None
         return 0
 
-    assert run_study(main_swallowing_the_signal) == 143
+    return body
+
+
+def test_an_interrupt_a_c_extension_turned_into_its_own_error_still_exits_143(capsys):
+    """A SIGTERM that lands while pybind11 converts a call's arguments comes out as that call's
+    TypeError ("incompatible function arguments", seen on a study stopped while it built a
+    model); the study still says it was interrupted and exits 143 (Ctrl-C: 130, its handler
+    put back after). The same TypeError with no signal is a bug and propagates."""
+    from rig.study.cli import run_study
+
+    assert run_study(_swallowing(signal.SIGTERM)) == 143
     assert "interrupted" in capsys.readouterr().err
 
     def main_with_a_bug():
@@ -367,37 +373,17 @@ def test_an_interrupt_a_c_extension_turned_into_its_own_error_still_exits_143(ca
     with pytest.raises(TypeError):
         run_study(main_with_a_bug)
 
-    def main_swallowing_ctrl_c():
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            for _ in range(1000):
-                pass
-        except KeyboardInterrupt:
-            raise TypeError("incompatible function arguments") from None
-        return 0
-
     before = signal.getsignal(signal.SIGINT)
-    assert run_study(main_swallowing_ctrl_c) == 130
-    assert signal.getsignal(signal.SIGINT) is before  # put back as it was
+    assert run_study(_swallowing(signal.SIGINT)) == 130
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_the_rig_command_reports_a_swallowed_interrupt_as_the_interrupt(monkeypatch, capsys):
     """The `rig` CLI does as a study does: a SIGTERM turned into a C extension's TypeError
     exits 143 with its one interrupted line."""
-    import os
-
     from rig import cli
 
-    def swallowing(args):
-        try:
-            os.kill(os.getpid(), signal.SIGTERM)
-            for _ in range(1000):
-                pass
-        except Terminated:
-            raise TypeError("incompatible function arguments") from None
-        return 0
-
-    monkeypatch.setattr(cli, "cmd_modes", swallowing)
+    monkeypatch.setattr(cli, "cmd_modes", _swallowing(signal.SIGTERM))
     assert cli.main(["modes", "assembled"]) == 143
     assert "interrupted" in capsys.readouterr().err
 
