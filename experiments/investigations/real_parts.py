@@ -28,7 +28,8 @@ the bracket's rocking). Here every one of them is a real part:
    the first Done-when line of issue 29 checked on each reading (`done_when`).
 4. **With ``--search``**, the point in real parts' ranges (`SEARCH_BOUNDS`) whose hub peaks come
    nearest the seed's triplet on the short and the long stinger (`search`: differential
-   evolution, a light search, not a proof), and the Done-when check there.
+   evolution, a light search, not a proof), the Done-when check there, and the hub peaks there
+   as the bearing's tilt is made softer than the bounds allow (`TILT_CONTINUATION`).
 
     python experiments/investigations/real_parts.py [--out DIR] [--search]
 """
@@ -221,6 +222,9 @@ SEARCH_BOUNDS = {
 }
 #: Differential evolution's population (x the parameters) and generations; its seed.
 SEARCH_POPULATION, SEARCH_GENERATIONS, SEARCH_SEED = 6, 12, 1
+#: At the search's best point, the bearing's tilt (x its fitted stiffness) taken below the
+#: search's bound: how soft the stand-in must be before the hub shows three peaks.
+TILT_CONTINUATION = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5)
 #: A target peak left without one costs this (a 30 % miss).
 MISSING_PEAK_COST = 0.3**2
 
@@ -304,7 +308,21 @@ def search() -> dict:
     for name, (stinger, bearings) in CASES.items():
         m, d = search_car(best, stinger, bearings)
         cases[name] = {"modes": modes(m, d), "hub_peaks_hz": hub_peaks_hz(m, d)}
+    softer_tilt = []
+    for factor in TILT_CONTINUATION:
+        p = {**best, "tilt_factor": factor}
+        peaks = {s: hub_peaks_hz(*search_car(p, s)) for s in ("short", "long")}
+        softer_tilt.append(
+            {
+                "tilt_factor": factor,
+                "hub_peaks_10_20_hz": {
+                    s: [f for f in fs if BAND_HZ[0] <= f <= BAND_HZ[1]] for s, fs in peaks.items()
+                },
+                "triplet_miss": round(sum(triplet_miss(fs) for fs in peaks.values()), 5),
+            }
+        )
     return {
+        "softer_tilt": softer_tilt,
         "bounds": SEARCH_BOUNDS,
         "population": SEARCH_POPULATION,
         "generations": SEARCH_GENERATIONS,
@@ -591,6 +609,20 @@ def report_rows(summary: dict) -> list[tuple]:
                     f"{k.replace('_', ' ')} {', '.join(str(f) for f in v) or 'none'}"
                     for k, v in dw["corner_owned_modes_hz"].items()
                 ),
+            )
+        )
+        rows.append(
+            (
+                "the search's best point with the bearing's tilt softer (x its fitted stiffness)",
+                "-",
+                "; ".join(
+                    f"x{t['tilt_factor']:g}: short "
+                    + (", ".join(str(f) for f in t["hub_peaks_10_20_hz"]["short"]) or "none")
+                    + ", long "
+                    + (", ".join(str(f) for f in t["hub_peaks_10_20_hz"]["long"]) or "none")
+                    for t in found["softer_tilt"]
+                ),
+                f"hub z peaks {BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz, stuck limit",
             )
         )
     return rows
