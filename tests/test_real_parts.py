@@ -199,3 +199,19 @@ def test_the_triplet_miss_is_zero_at_the_triplet_and_charges_each_missing_peak()
     # in order: 14.7 against 13.5, 14.85 against 14.7
     expected = (14.7 / 13.5 - 1) ** 2 + (14.85 / 14.7 - 1) ** 2
     assert rp.triplet_miss([14.85, 14.7, 16.5]) == pytest.approx(expected)
+
+
+def test_the_stiff_spring_prediction_is_nothing_when_the_spring_is_not_changed(monkeypatch):
+    """The stiff-spring row compares the car with the stiff coil against the car: with the
+    "stiff" rate set to the committed one the change is nil in every band; with the seed's
+    stiff spring it is not."""
+    rp = load_study("investigations/real_parts.py")
+    stock = rig.build("assembled", friction=False)
+    t = stock.tendon("corner/coilover").id
+    monkeypatch.setattr(rp, "STIFF_SPRING_N_PER_M", float(stock.tendon_stiffness[t]))
+    pred = rp.predictions(lambda **o: rp.real_parts("short", 1, "tilts", **o))
+    assert max(pred["stiff_spring_max_db_change"].values()) < 1e-6
+    assert set(pred["arm_phase"]) == set(rp.PHASE_PAIRS)
+    monkeypatch.setattr(rp, "STIFF_SPRING_N_PER_M", 1538.0)
+    pred = rp.predictions(lambda **o: rp.real_parts("short", 1, "tilts", **o))
+    assert max(pred["stiff_spring_max_db_change"].values()) > 0.1

@@ -46,6 +46,7 @@ import rig
 from fbs.peaks import find_peaks
 from rig.energy import mode_energies
 from rig.errors import ConfigError
+from rig.measure.labels import ARM_POINTS
 from rig.measure.linear import measured_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
@@ -56,8 +57,9 @@ from rig.model.variants import (
     steel_stinger_of_diameter,
     with_caster,
 )
-from rig.seed import ARM_PEAKS_HZ
+from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
+from rig.study.analysis import PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
 
@@ -110,14 +112,16 @@ def real_parts(
     tread_x_factor: float = 1.0,
     ball_joint_factor: float = 1.0,
     caster_deg: float | None = None,
+    **options,
 ):
     """The assembled car with real parts (module docstring, 1), the single bearing as
     ``reading`` says (`BEARINGS`: ``"tilts"`` keeps its tilt `RIG_FACTOR` x as stiff,
     ``"turns"`` drops the tilt for the turn on the rail; ignored with two bearings), the
     steering linkage at ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x
     ``tread_x_factor``, the upper ball joint's springs x ``ball_joint_factor`` and the
-    kingpin's caster at ``caster_deg`` (None: corner.xml's); stuck limit of the physical
-    dissipation. Returns (model, rest state)."""
+    kingpin's caster at ``caster_deg`` (None: corner.xml's), other build ``options`` (say
+    the coil's ``spring_rate_n_per_m``) passed on; stuck limit of the physical dissipation.
+    Returns (model, rest state)."""
     if reading not in BEARINGS:
         raise ConfigError(f"reading must be one of {BEARINGS}, got {reading!r}")
     edits = []
@@ -135,6 +139,7 @@ def real_parts(
         friction=False,
         dissipation="physical",
         spec_edit=chained(*edits),
+        **options,
     )
     d = settled_data(m)
     for family, k in section_joint_stiffness().items():
@@ -206,6 +211,34 @@ def spread(frequencies_hz: list[float | None]) -> float | None:
 
 STINGER_CASES = ("short_stinger", "long_stinger", "plastic_stinger")
 
+#: The seed's diagnostics' frequency axis and the stiff spring's bands (rig_validation's).
+PREDICTION_HZ = np.arange(5.0, 60.0 + 1e-9, 0.05)
+SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
+
+
+def predictions(car) -> dict:
+    """The seed's diagnostics on one car, short stinger (``car(**options)`` builds it): the
+    stiff coil spring's largest change of the hub z FRF per band (Figs 99-102: only in
+    10-20 Hz) and the arm phase tests (Figs 88-92, `rig.study.analysis.PHASE_PAIRS`: the
+    median split and the shares of lines in and out of phase)."""
+    m, d = car()
+    outputs = ["hub:z"] + [f"{a}:{axis}" for a in ARM_POINTS for axis in "xz"]
+    h = measured_frf(m, outputs=outputs, frequency_hz=PREDICTION_HZ, data=d)
+    stiff_m, stiff_d = car(spring_rate_n_per_m=STIFF_SPRING_N_PER_M)
+    stiff = measured_frf(stiff_m, outputs=["hub:z"], frequency_hz=PREDICTION_HZ, data=stiff_d)
+    change = np.abs(20 * np.log10(np.abs(stiff.H[:, 0, 0]) / np.abs(h.H[:, 0, 0])))
+    return {
+        "stiff_spring_max_db_change": {
+            name: round(float(change[(PREDICTION_HZ >= lo) & (PREDICTION_HZ <= hi)].max()), 3)
+            for name, (lo, hi) in SPRING_BANDS_HZ.items()
+        },
+        "arm_phase": {
+            key: {k: round(v, 3) for k, v in q.items()}
+            for key, q in phase_summary(h, PREDICTION_HZ).items()
+        },
+    }
+
+
 #: ``--search``: bounds of what real parts could have (log-uniform but the caster): the caster
 #: (deg), the steering linkage (N/m), the tread's fore-aft and lateral shear and the upper ball
 #: joint's springs (x committed), the bracket's rocking and the single bearing's tilt (x their
@@ -250,8 +283,9 @@ def triplet_miss(peaks_hz: list[float]) -> float:
     return near + (len(targets) - len(found)) * MISSING_PEAK_COST
 
 
-def search_car(p: dict[str, float], stinger: str, bearings: int = 1):
-    """The tilting-bearing real-parts car at a search point ``p`` (`SEARCH_BOUNDS`' keys)."""
+def search_car(p: dict[str, float], stinger: str, bearings: int = 1, **options):
+    """The tilting-bearing real-parts car at a search point ``p`` (`SEARCH_BOUNDS`' keys),
+    other build ``options`` passed on."""
     m, d = real_parts(
         stinger,
         bearings,
@@ -260,6 +294,7 @@ def search_car(p: dict[str, float], stinger: str, bearings: int = 1):
         tread_x_factor=p["tread_x_factor"],
         ball_joint_factor=p["ball_joint_factor"],
         caster_deg=p["caster_deg"],
+        **options,
     )
     m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"], keep_loss=True)
     m = stiffened(m, d, "corner/bracket_pitch", p["bracket_factor"] / RIG_FACTOR, keep_loss=True)
@@ -322,6 +357,7 @@ def search() -> dict:
             }
         )
     return {
+        "predictions": predictions(lambda **o: search_car(best, "short", **o)),
         "softer_tilt": softer_tilt,
         "bounds": SEARCH_BOUNDS,
         "population": SEARCH_POPULATION,
@@ -457,6 +493,9 @@ def evaluate(with_search: bool = False) -> dict:
             "roll_on_tread_by_tread_x": roll,
             "ball_joint_first_mode": joint,
             "steer_by_caster": caster,
+            "predictions": predictions(
+                lambda **o: real_parts("short", 1, reading, **o)  # noqa: B023 (used at once)
+            ),
             "done_when": done_when(cases),
         }
     if with_search:
@@ -483,6 +522,32 @@ def _swept(rows: list[dict], key: str, label, share: str) -> str:
         )
         for r in rows
     )
+
+
+def prediction_rows(label: str, pred: dict) -> list[tuple]:
+    """The seed's diagnostics on one car as report rows (predicted: nothing here fits them)."""
+    change = pred["stiff_spring_max_db_change"]
+    rows = [
+        (
+            f"{label}: stiff spring ({STIFF_SPRING_N_PER_M:g} N/m), largest change of the hub FRF "
+            "5-10 / 10-20 / 20-60 Hz",
+            "only in 10-20 Hz (Figs 99-102)",
+            " / ".join(f"{change[k]:.2f}" for k in SPRING_BANDS_HZ) + " dB",
+            "predicted; short stinger",
+        )
+    ]
+    for key, q in pred["arm_phase"].items():
+        a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
+        rows.append(
+            (
+                f"{label}: arm phase {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)",
+                seed,
+                f"{q['median_deg']:.0f}",
+                f"predicted; in phase on {100 * q['share_in_phase']:.0f} % of lines, out of "
+                f"phase on {100 * q['share_out_of_phase']:.0f} %",
+            )
+        )
+    return rows
 
 
 def report_rows(summary: dict) -> list[tuple]:
@@ -566,6 +631,7 @@ def report_rows(summary: dict) -> list[tuple]:
                 "short stinger; through the caster the steer moves the axle bolt's end vertically",
             )
         )
+        rows.extend(prediction_rows(label, r["predictions"]))
         dw = r["done_when"]
         rows.append(
             (
@@ -611,6 +677,7 @@ def report_rows(summary: dict) -> list[tuple]:
                 ),
             )
         )
+        rows.extend(prediction_rows("search's best point", found["predictions"]))
         rows.append(
             (
                 "the search's best point with the bearing's tilt softer (x its fitted stiffness)",
