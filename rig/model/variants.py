@@ -225,8 +225,8 @@ def rod_lateral_stiffness_n_per_m(
 def steel_stinger_of_diameter(kind: str, diameter_m: float) -> SpecEdit:
     """An edit making the steel stinger ``kind`` a rod of ``diameter_m`` sideways: its two
     lateral springs at `rod_lateral_stiffness_n_per_m`, their dashpots scaled alike (the same
-    steel's loss), its mass and axial spring kept (the fixture's mass holds more than a bare
-    rod: the load cell's stud and the bolt's adapter). The configuration must have that
+    steel's loss), its mass and axial spring kept (the fixture's mass is several times a bare
+    2 mm rod's, so it holds more than the rod). The configuration must have that
     stinger: its lateral springs are checked against the fixture file's."""
     if kind not in STEEL_STINGERS:
         raise ConfigError(f"stinger {kind!r} is not steel; the steel ones are {STEEL_STINGERS}")
