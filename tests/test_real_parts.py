@@ -215,3 +215,11 @@ def test_the_stiff_spring_prediction_is_nothing_when_the_spring_is_not_changed(m
     monkeypatch.setattr(rp, "STIFF_SPRING_N_PER_M", 1538.0)
     pred = rp.predictions(lambda **o: rp.real_parts("short", 1, "tilts", **o))
     assert max(pred["stiff_spring_max_db_change"].values()) > 0.1
+
+
+def test_a_hump_at_the_bands_edge_is_no_hump():
+    rp = load_study("investigations/real_parts.py")
+    f = np.linspace(5.0, 13.0, 9)
+    assert rp._hump_hz(f, np.array([1, 2, 5, 3, 2, 1, 1, 1, 1.0])) == 7.0
+    assert rp._hump_hz(f, np.arange(9.0)) is None  # still rising at 13 Hz
+    assert rp._hump_hz(f, np.arange(9.0)[::-1]) is None

@@ -29,7 +29,8 @@ the bracket's rocking). Here every one of them is a real part:
 4. **With ``--search``**, the point in real parts' ranges (`SEARCH_BOUNDS`) whose hub peaks come
    nearest the seed's triplet on the short and the long stinger (`search`: differential
    evolution, a light search, not a proof), the Done-when check there, and the hub peaks there
-   as the bearing's tilt is made softer than the bounds allow (`TILT_CONTINUATION`).
+   as the bearing's tilt is made softer than the bounds allow (`TILT_CONTINUATION`); and that
+   point measured at test levels with its friction (`LEVELS_N`, quasi-linear, force control).
 
     python experiments/investigations/real_parts.py [--out DIR] [--search]
 """
@@ -48,6 +49,7 @@ from rig.energy import mode_energies
 from rig.errors import ConfigError
 from rig.measure.labels import ARM_POINTS
 from rig.measure.linear import measured_frf
+from rig.measure.quasilinear import quasilinear_frf
 from rig.model.arm_sections import section_joint_stiffness
 from rig.model.build import settled_data
 from rig.model.variants import (
@@ -61,6 +63,7 @@ from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
 from rig.study.analysis import PHASE_PAIRS, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
+from rig.study.measure import DEFAULT_LEVEL_N
 from rig.study.report import write_summary
 
 #: 1 mm steel music wire for both steel stingers (the plastic one stays as its file has it).
@@ -258,6 +261,12 @@ SEARCH_POPULATION, SEARCH_GENERATIONS, SEARCH_SEED = 6, 12, 1
 #: At the search's best point, the bearing's tilt (x its fitted stiffness) taken below the
 #: search's bound: how soft the stand-in must be before the hub shows three peaks.
 TILT_CONTINUATION = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5)
+#: Load-cell levels (N, force control) at which the search's best point is measured as a
+#: stepped sine would (`rig.measure.quasilinear`: the bearing's and the seal's friction at
+#: their describing functions): a small one and the studies' default.
+LEVELS_N = (0.2, DEFAULT_LEVEL_N)
+#: The sprung mass's first hump is looked for in this band (rig_validation's).
+HUMP_BAND_HZ = (5.0, 13.0)
 #: A target peak left without one costs this (a 30 % miss).
 MISSING_PEAK_COST = 0.3**2
 
@@ -301,6 +310,13 @@ def search_car(p: dict[str, float], stinger: str, bearings: int = 1, **options):
     if bearings == 1:
         m = stiffened(m, d, "plate_pitch", p["tilt_factor"] / RIG_FACTOR, keep_loss=True)
     return m, d
+
+
+def _hump_hz(frequency_hz: np.ndarray, sprung: np.ndarray) -> float | None:
+    """The frequency of the sprung mass's largest response in its band, or None when that is
+    at the band's edge (no hump inside it)."""
+    i = int(np.argmax(sprung))
+    return None if i in (0, sprung.size - 1) else round(float(frequency_hz[i]), 2)
 
 
 def search() -> dict:
@@ -356,7 +372,31 @@ def search() -> dict:
                 "triplet_miss": round(sum(triplet_miss(fs) for fs in peaks.values()), 5),
             }
         )
+    at_level = {}
+    for stinger in ("short", "long"):
+        m, d = search_car(best, stinger)
+        for level in LEVELS_N:
+            q = quasilinear_frf(
+                m,
+                level_n=level,
+                frequency_hz=PEAKS_HZ,
+                outputs=["hub:z", "sprung:z"],
+                data=d,
+                control="force",
+            )
+            hub, sprung = np.abs(q.frf.H[:, 0, 0]), np.abs(q.frf.H[:, 1, 0])
+            hump = (PEAKS_HZ >= HUMP_BAND_HZ[0]) & (PEAKS_HZ <= HUMP_BAND_HZ[1])
+            at_level[f"{stinger}_{level:g}_n"] = {
+                "hub_peaks_hz": [
+                    round(p.frequency_hz, 2)
+                    for p in find_peaks(PEAKS_HZ, hub, min_prominence_db=PROMINENCE_DB)
+                ],
+                "first_hump_hz": _hump_hz(PEAKS_HZ[hump], sprung[hump]),
+                "unconverged_lines": int(np.sum(~q.converged)),
+                "lifts_tire": bool(q.lift_excess() > 0),
+            }
     return {
+        "at_level": at_level,
         "predictions": predictions(lambda **o: search_car(best, "short", **o)),
         "softer_tilt": softer_tilt,
         "bounds": SEARCH_BOUNDS,
@@ -677,6 +717,24 @@ def report_rows(summary: dict) -> list[tuple]:
                 ),
             )
         )
+        for key, q in found["at_level"].items():
+            stinger, level = key.split("_", 1)
+            rows.append(
+                (
+                    f"search's best point at {level.replace('_n', ' N')} (load cell, force "
+                    f"control), {stinger} stinger: hub z peaks {PEAKS_HZ[0]:g}-{PEAKS_HZ[-1]:g} Hz",
+                    "first hump ~9 Hz, heavily damped; the triplet",
+                    ", ".join(str(f) for f in q["hub_peaks_hz"]) or "none",
+                    (
+                        f"sprung first hump {q['first_hump_hz']} Hz"
+                        if q["first_hump_hz"]
+                        else f"no sprung hump in {HUMP_BAND_HZ[0]:g}-{HUMP_BAND_HZ[1]:g} Hz"
+                    )
+                    + "; quasi-linear, "
+                    f"{q['unconverged_lines']} lines unconverged"
+                    + ("; the tire lifts" if q["lifts_tire"] else ""),
+                )
+            )
         rows.extend(prediction_rows("search's best point", found["predictions"]))
         rows.append(
             (
