@@ -18,6 +18,7 @@ from rig.model.variants import (
     steel_stinger_of_diameter,
     stinger_length_m,
 )
+from rig.study.analysis import PHASE_PAIRS
 
 
 def test_the_turning_bearing_turns_about_its_rail_and_has_no_tilt():
@@ -211,7 +212,7 @@ def test_the_stiff_spring_prediction_is_nothing_when_the_spring_is_not_changed(m
     monkeypatch.setattr(rp, "STIFF_SPRING_N_PER_M", float(stock.tendon_stiffness[t]))
     pred = rp.predictions(lambda **o: rp.real_parts("short", 1, "tilts", **o))
     assert max(pred["stiff_spring_max_db_change"].values()) < 1e-6
-    assert set(pred["arm_phase"]) == set(rp.PHASE_PAIRS)
+    assert set(pred["arm_phase"]) == set(PHASE_PAIRS)
     monkeypatch.setattr(rp, "STIFF_SPRING_N_PER_M", 1538.0)
     pred = rp.predictions(lambda **o: rp.real_parts("short", 1, "tilts", **o))
     assert max(pred["stiff_spring_max_db_change"].values()) > 0.1

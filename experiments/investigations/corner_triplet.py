@@ -92,7 +92,7 @@ from rig.seed import (
     STIFF_SPRING_N_PER_M,
 )
 from rig.sensitivity import element_family, stiffened
-from rig.study.analysis import ARM_POINTS, PHASE_PAIRS, phase_summary
+from rig.study.analysis import ARM_POINTS, phase_rows, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
 
@@ -768,17 +768,7 @@ def report_rows(summary: dict) -> list[tuple]:
             "predicted (not searched)",
         )
     )
-    for key, q in pred["arm_phase"].items():
-        a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
-        rows.append(
-            (
-                f"arm phase: {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)",
-                seed,
-                f"{q['median_deg']:.0f}",
-                f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on "
-                f"{100 * q['share_out_of_phase']:.0f} %; predicted (not searched)",
-            )
-        )
+    rows.extend(phase_rows(pred["arm_phase"], suffix="; predicted (not searched)"))
     for line, parts in (summary.get("loss_at_triplet_lines") or {}).items():
         rows.append(
             (

@@ -61,7 +61,7 @@ from rig.model.variants import (
 )
 from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
-from rig.study.analysis import PHASE_PAIRS, phase_summary
+from rig.study.analysis import phase_rows, phase_summary
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.measure import DEFAULT_LEVEL_N
 from rig.study.report import write_summary
@@ -576,18 +576,7 @@ def prediction_rows(label: str, pred: dict) -> list[tuple]:
             "predicted; short stinger",
         )
     ]
-    for key, q in pred["arm_phase"].items():
-        a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
-        rows.append(
-            (
-                f"{label}: arm phase {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)",
-                seed,
-                f"{q['median_deg']:.0f}",
-                f"predicted; in phase on {100 * q['share_in_phase']:.0f} % of lines, out of "
-                f"phase on {100 * q['share_out_of_phase']:.0f} %",
-            )
-        )
-    return rows
+    return rows + phase_rows(pred["arm_phase"], prefix=f"{label}: ", suffix="; predicted")
 
 
 def report_rows(summary: dict) -> list[tuple]:

@@ -26,6 +26,7 @@ __all__ = [
     "residual_peaks",
     "phase_split_deg",
     "phase_summary",
+    "phase_rows",
 ]
 
 #: A predicted peak is matched to the nearest simulated one within this relative distance.
@@ -153,3 +154,22 @@ def phase_summary(frf: fbs.FRF, f) -> dict:
             "share_out_of_phase": float(np.mean(split > 135.0)),
         }
     return out
+
+
+def phase_rows(summary: dict, prefix: str = "", suffix: str = "") -> list[tuple]:
+    """A `phase_summary` (rounded or not) as report rows: per pair, the seed's reading, the
+    median split and the shares of lines in and out of phase; ``prefix`` opens each label,
+    ``suffix`` closes each last cell."""
+    rows = []
+    for key, q in summary.items():
+        a, b, axis, (lo, hi), seed = PHASE_PAIRS[key]
+        rows.append(
+            (
+                f"{prefix}arm phase: {a} vs {b}, {axis}, {lo}-{hi} Hz: median split (deg)",
+                seed,
+                f"{q['median_deg']:.0f}",
+                f"in phase on {100 * q['share_in_phase']:.0f} % of lines, out of phase on "
+                f"{100 * q['share_out_of_phase']:.0f} %{suffix}",
+            )
+        )
+    return rows
