@@ -243,13 +243,13 @@ def predictions(car) -> dict:
 
 
 #: ``--search``: bounds of what real parts could have (log-uniform but the caster): the caster
-#: (deg), the steering linkage (N/m), the tread's fore-aft and lateral shear and the upper ball
+#: (deg), the steering linkage (N/m, up to the plastic rod alone), the tread's fore-aft and lateral shear and the upper ball
 #: joint's springs (x committed), the bracket's rocking and the single bearing's tilt (x their
 #: fitted stiffness: a plastic bulkhead bolted on, a block of two bushings, at least 3x as stiff
 #: as the fitted stand-ins).
 SEARCH_BOUNDS = {
     "caster_deg": (3.0, 20.0),
-    "tie_rod_n_per_m": (5e3, 4e4),
+    "tie_rod_n_per_m": (5e3, TIE_ROD_N_PER_M[-1]),
     "tread_x_factor": (1.0, 6.0),
     "tread_y_factor": (0.3, 3.0),
     "ball_joint_factor": (0.03, 1.0),
