@@ -92,7 +92,7 @@ from rig.seed import (
     STIFF_SPRING_N_PER_M,
 )
 from rig.sensitivity import element_family, stiffened
-from rig.study.analysis import ARM_POINTS, phase_rows, phase_summary
+from rig.study.analysis import ARM_POINTS, phase_rows, phase_summary, stiff_spring_change_db
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.report import write_summary
 
@@ -377,9 +377,8 @@ def modes_of(m, d) -> list[dict]:
     return modes
 
 
-#: The predictions' frequency axis and bands (rig_validation's).
+#: The predictions' frequency axis (rig_validation's).
 PREDICTION_HZ = np.arange(5.0, 60.0 + 1e-9, 0.05)
-SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
 
 
 def hub_accelerance(m, d, fit: Fit) -> np.ndarray:
@@ -401,11 +400,7 @@ def predictions(p: dict[str, float], fit: Fit = STUCK) -> dict:
     car = hub_accelerance(m, d, fit)
     arms = response(m, d, [f"{a}:{axis}" for a in ARM_POINTS for axis in "xz"], PREDICTION_HZ, fit)
     stiff = hub_accelerance(*variant(p, fit=fit, spring_rate_n_per_m=STIFF_SPRING_N_PER_M), fit)
-    change = np.abs(20 * np.log10(stiff / car))
-    bands = {
-        name: round(float(change[(PREDICTION_HZ >= lo) & (PREDICTION_HZ <= hi)].max()), 3)
-        for name, (lo, hi) in SPRING_BANDS_HZ.items()
-    }
+    bands = stiff_spring_change_db(PREDICTION_HZ, car, stiff)
     soft = hub_accelerance(*variant(p, fit=fit, tire="soft"), fit)
     alone = hub_accelerance(*variant(p, fit=fit, config="suspension_only", support="stinger"), fit)
     anti = find_peaks(PREDICTION_HZ, 1.0 / alone, f_min=BAND_HZ[0], f_max=BAND_HZ[1])

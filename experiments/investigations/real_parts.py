@@ -61,7 +61,7 @@ from rig.model.variants import (
 )
 from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
-from rig.study.analysis import phase_rows, phase_summary
+from rig.study.analysis import SPRING_BANDS_HZ, phase_rows, phase_summary, stiff_spring_change_db
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.measure import DEFAULT_LEVEL_N
 from rig.study.report import write_summary
@@ -115,6 +115,9 @@ def real_parts(
     tread_x_factor: float = 1.0,
     ball_joint_factor: float = 1.0,
     caster_deg: float | None = None,
+    tread_y_factor: float = 1.0,
+    bracket_factor: float = RIG_FACTOR,
+    tilt_factor: float = RIG_FACTOR,
     **options,
 ):
     """The assembled car with real parts (module docstring, 1), the single bearing as
@@ -122,9 +125,11 @@ def real_parts(
     ``"turns"`` drops the tilt for the turn on the rail; ignored with two bearings), the
     steering linkage at ``tie_rod_n_per_m`` (None: committed), the tread's fore-aft shear x
     ``tread_x_factor``, the upper ball joint's springs x ``ball_joint_factor`` and the
-    kingpin's caster at ``caster_deg`` (None: corner.xml's), other build ``options`` (say
-    the coil's ``spring_rate_n_per_m``) passed on; stuck limit of the physical dissipation.
-    Returns (model, rest state)."""
+    kingpin's caster at ``caster_deg`` (None: corner.xml's), the tread's lateral shear x
+    ``tread_y_factor``, the bracket's rocking and the tilt x ``bracket_factor`` and
+    ``tilt_factor`` of their fitted stiffness, other build ``options`` (say the coil's
+    ``spring_rate_n_per_m``) passed on; stuck limit of the physical dissipation. Returns
+    (model, rest state)."""
     if reading not in BEARINGS:
         raise ConfigError(f"reading must be one of {BEARINGS}, got {reading!r}")
     edits = []
@@ -147,9 +152,9 @@ def real_parts(
     d = settled_data(m)
     for family, k in section_joint_stiffness().items():
         m = stiffened(m, d, family, k / m.jnt_stiffness[m.joint(family).id], keep_loss=True)
-    m = stiffened(m, d, "corner/bracket_pitch", RIG_FACTOR, keep_loss=True)
+    m = stiffened(m, d, "corner/bracket_pitch", bracket_factor, keep_loss=True)
     if bearings == 1 and not turns:
-        m = stiffened(m, d, "plate_pitch", RIG_FACTOR, keep_loss=True)
+        m = stiffened(m, d, "plate_pitch", tilt_factor, keep_loss=True)
     if tie_rod_n_per_m is not None:
         k0 = m.tendon_stiffness[m.tendon("corner/tierod").id]
         m = stiffened(m, d, "corner/tierod", tie_rod_n_per_m / k0, keep_loss=True)
@@ -157,6 +162,8 @@ def real_parts(
         m = stiffened(m, d, "tire/tread_x", tread_x_factor, keep_loss=True)
     if ball_joint_factor != 1.0:
         m = stiffened(m, d, "ball joints", ball_joint_factor, keep_loss=True)
+    if tread_y_factor != 1.0:
+        m = stiffened(m, d, "tire/tread_y", tread_y_factor, keep_loss=True)
     return m, d
 
 
@@ -214,9 +221,8 @@ def spread(frequencies_hz: list[float | None]) -> float | None:
 
 STINGER_CASES = ("short_stinger", "long_stinger", "plastic_stinger")
 
-#: The seed's diagnostics' frequency axis and the stiff spring's bands (rig_validation's).
+#: The seed's diagnostics' frequency axis (rig_validation's).
 PREDICTION_HZ = np.arange(5.0, 60.0 + 1e-9, 0.05)
-SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
 
 
 def predictions(car) -> dict:
@@ -229,12 +235,10 @@ def predictions(car) -> dict:
     h = measured_frf(m, outputs=outputs, frequency_hz=PREDICTION_HZ, data=d)
     stiff_m, stiff_d = car(spring_rate_n_per_m=STIFF_SPRING_N_PER_M)
     stiff = measured_frf(stiff_m, outputs=["hub:z"], frequency_hz=PREDICTION_HZ, data=stiff_d)
-    change = np.abs(20 * np.log10(np.abs(stiff.H[:, 0, 0]) / np.abs(h.H[:, 0, 0])))
     return {
-        "stiff_spring_max_db_change": {
-            name: round(float(change[(PREDICTION_HZ >= lo) & (PREDICTION_HZ <= hi)].max()), 3)
-            for name, (lo, hi) in SPRING_BANDS_HZ.items()
-        },
+        "stiff_spring_max_db_change": stiff_spring_change_db(
+            PREDICTION_HZ, h.H[:, 0, 0], stiff.H[:, 0, 0]
+        ),
         "arm_phase": {
             key: {k: round(v, 3) for k, v in q.items()}
             for key, q in phase_summary(h, PREDICTION_HZ).items()
@@ -242,11 +246,12 @@ def predictions(car) -> dict:
     }
 
 
-#: ``--search``: bounds of what real parts could have (log-uniform but the caster): the caster
-#: (deg), the steering linkage (N/m, up to the plastic rod alone), the tread's fore-aft and lateral shear and the upper ball
-#: joint's springs (x committed), the bracket's rocking and the single bearing's tilt (x their
-#: fitted stiffness: a plastic bulkhead bolted on, a block of two bushings, at least 3x as stiff
-#: as the fitted stand-ins).
+#: ``--search``: bounds of what real parts could have (log-uniform but the caster), as
+#: `real_parts`' keywords: the caster (deg), the steering linkage (N/m, up to the plastic rod
+#: alone), the tread's fore-aft and lateral shear and the upper ball joint's springs (x
+#: committed), the bracket's rocking and the single bearing's tilt (x their fitted stiffness: a
+#: plastic bulkhead bolted on, a block of two bushings, at least 3x as stiff as the fitted
+#: stand-ins).
 SEARCH_BOUNDS = {
     "caster_deg": (3.0, 20.0),
     "tie_rod_n_per_m": (5e3, TIE_ROD_N_PER_M[-1]),
@@ -259,7 +264,7 @@ SEARCH_BOUNDS = {
 #: Differential evolution's population (x the parameters) and generations; its seed.
 SEARCH_POPULATION, SEARCH_GENERATIONS, SEARCH_SEED = 6, 12, 1
 #: At the search's best point, the bearing's tilt (x its fitted stiffness) taken below the
-#: search's bound: how soft the stand-in must be before the hub shows three peaks.
+#: search's bound: whether a softer stand-in alone brings the hub's peaks to the triplet.
 TILT_CONTINUATION = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5)
 #: Load-cell levels (N, force control) at which the search's best point is measured as a
 #: stepped sine would (`rig.measure.quasilinear`: the bearing's and the seal's friction at
@@ -293,23 +298,9 @@ def triplet_miss(peaks_hz: list[float]) -> float:
 
 
 def search_car(p: dict[str, float], stinger: str, bearings: int = 1, **options):
-    """The tilting-bearing real-parts car at a search point ``p`` (`SEARCH_BOUNDS`' keys),
-    other build ``options`` passed on."""
-    m, d = real_parts(
-        stinger,
-        bearings,
-        "tilts",
-        tie_rod_n_per_m=p["tie_rod_n_per_m"],
-        tread_x_factor=p["tread_x_factor"],
-        ball_joint_factor=p["ball_joint_factor"],
-        caster_deg=p["caster_deg"],
-        **options,
-    )
-    m = stiffened(m, d, "tire/tread_y", p["tread_y_factor"], keep_loss=True)
-    m = stiffened(m, d, "corner/bracket_pitch", p["bracket_factor"] / RIG_FACTOR, keep_loss=True)
-    if bearings == 1:
-        m = stiffened(m, d, "plate_pitch", p["tilt_factor"] / RIG_FACTOR, keep_loss=True)
-    return m, d
+    """The tilting-bearing real-parts car at a search point ``p`` (`SEARCH_BOUNDS`' keys, the
+    keywords of `real_parts`), other build ``options`` passed on."""
+    return real_parts(stinger, bearings, "tilts", **p, **options)
 
 
 def _hump_hz(frequency_hz: np.ndarray, sprung: np.ndarray) -> float | None:

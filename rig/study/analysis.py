@@ -27,6 +27,8 @@ __all__ = [
     "phase_split_deg",
     "phase_summary",
     "phase_rows",
+    "SPRING_BANDS_HZ",
+    "stiff_spring_change_db",
 ]
 
 #: A predicted peak is matched to the nearest simulated one within this relative distance.
@@ -154,6 +156,23 @@ def phase_summary(frf: fbs.FRF, f) -> dict:
             "share_out_of_phase": float(np.mean(split > 135.0)),
         }
     return out
+
+
+#: The bands the stiff coil spring's change of the car is read in (seed Figs 99-102: only in
+#: the middle one), each closed.
+SPRING_BANDS_HZ = {"5_10_hz": (5.0, 10.0), "10_20_hz": (10.0, 20.0), "20_60_hz": (20.0, 60.0)}
+
+
+def stiff_spring_change_db(f, car, stiff) -> dict[str, float]:
+    """Per band of `SPRING_BANDS_HZ`, the largest change (dB, rounded to 3 places) from the
+    car's FRF ``car`` to the stiff-spring car's ``stiff`` on the lines ``f`` (magnitudes or
+    complex)."""
+    f = np.asarray(f)
+    change = np.abs(20 * np.log10(np.abs(np.asarray(stiff)) / np.abs(np.asarray(car))))
+    return {
+        name: round(float(change[(f >= lo) & (f <= hi)].max()), 3)
+        for name, (lo, hi) in SPRING_BANDS_HZ.items()
+    }
 
 
 def phase_rows(summary: dict, prefix: str = "", suffix: str = "") -> list[tuple]:
