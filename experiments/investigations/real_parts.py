@@ -38,6 +38,7 @@ the bracket's rocking). Here every one of them is a real part:
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 import time
 
@@ -59,6 +60,7 @@ from rig.model.variants import (
     steel_stinger_of_diameter,
     with_caster,
 )
+from rig.progress import Progress
 from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
 from rig.study.analysis import SPRING_BANDS_HZ, phase_rows, phase_summary, stiff_spring_change_db
@@ -327,6 +329,13 @@ def search() -> dict:
 
     evaluations = [0]
     most_band_peaks = [0]  # the fewest band peaks of the two stingers, most over the search
+    lowest = [math.inf]
+    # At most the first population and one per generation (it may stop earlier, converged).
+    progress = Progress(
+        "real_parts search",
+        SEARCH_POPULATION * len(names) * (SEARCH_GENERATIONS + 1),
+        unit="evaluations",
+    )
 
     def cost(x) -> float:
         evaluations[0] += 1
@@ -334,7 +343,10 @@ def search() -> dict:
         peaks = [hub_peaks_hz(*search_car(p, s)) for s in ("short", "long")]
         band = min(sum(BAND_HZ[0] <= f <= BAND_HZ[1] for f in fs) for fs in peaks)
         most_band_peaks[0] = max(most_band_peaks[0], band)
-        return sum(triplet_miss(fs) for fs in peaks)
+        value = sum(triplet_miss(fs) for fs in peaks)
+        lowest[0] = min(lowest[0], value)
+        progress(evaluations[0], f", lowest cost {lowest[0]:.4f}")
+        return value
 
     found = differential_evolution(
         cost,
@@ -345,6 +357,7 @@ def search() -> dict:
         polish=False,
         workers=1,
     )
+    progress.close()
     best = point(found.x)
     cases = {}
     for name, (stinger, bearings) in CASES.items():
