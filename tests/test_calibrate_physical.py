@@ -52,7 +52,7 @@ def test_at_a_vanishing_level_it_is_the_physical_models_stuck_twin(calibrate, ca
 def test_a_level_that_lifts_the_tire_is_not_a_test_to_fit_at(calibrate, cal):
     gentle = calibrate.evaluate(cal, calibrate.PHYSICAL_FIT_LEVEL_N)
     assert gentle["lift_off"] == 0.0  # the default level is one the tire carries
-    hard = calibrate.evaluate(cal, 5.0)  # several times the ringing tire's ceiling
+    hard = calibrate.evaluate(cal, 5.0)  # past the ringing tire's ceiling (about 4.3 N)
     assert hard["lift_off"] > 0.0
     # the penalty comes on top of the misses
     assert calibrate.vertical_cost(hard) >= calibrate.INVALID_TEST_COST + hard["lift_off"]
@@ -109,3 +109,34 @@ def test_mode_on_its_line_returns_the_modes_of_the_line_it_names(built):
     assert mode_on_its_line(m, q, 12.0, lambda modes, line: None)[1:] == (None, 12.0, False)
     with pytest.raises(ConfigError, match="iterations"):
         mode_on_its_line(m, q, 12.0, nearest, iterations=0)
+
+
+def test_stage_1_physical_gives_the_committed_ringing_tires(calibrate, cal):
+    """Stage 1 of the physical dissipation (``--tires-only``), started from a Maxwell stiffness a
+    quarter off, solves each ringing tire back to the committed one (the file is its output) with
+    its loss dashpot at the chosen damping ratio on the wheel's mass, and the tire alone peaks at
+    the seed's frequency."""
+    import math
+
+    from rig.model.tire import RINGING_TIRE_DAMPING_RATIO, WHEEL_ASSEMBLY_MASS_KG
+    from rig.seed import TIRE_ALONE_HZ
+
+    for tire in ("stock", "soft"):
+        group = f"tire_{tire}_ringing"
+        k1 = cal.value(group, "maxwell_stiffness_n_per_m")
+        off = cal.replace({(group, "maxwell_stiffness_n_per_m"): 0.75 * k1})
+        refit, row = calibrate.fit_ringing_tire(off, tire)
+        assert refit.value(group, "maxwell_stiffness_n_per_m") == pytest.approx(k1, abs=2.0)
+        expected_c = (
+            2
+            * RINGING_TIRE_DAMPING_RATIO
+            * WHEEL_ASSEMBLY_MASS_KG
+            * 2
+            * math.pi
+            * (TIRE_ALONE_HZ[tire])
+        )
+        assert refit.value(group, "loss_damping_n_s_per_m") == pytest.approx(expected_c, rel=1e-3)
+        assert refit.value(group, "loss_damping_n_s_per_m") == pytest.approx(
+            cal.value(group, "loss_damping_n_s_per_m"), rel=1e-6
+        )
+        assert row["peak_hz"] == pytest.approx(TIRE_ALONE_HZ[tire], abs=0.02)

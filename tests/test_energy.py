@@ -210,10 +210,14 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     """`experiments/investigations/dissipation.py` runs and reports, for each model and bearing
     count, the stuck modes and the lines at each level with shares that sum to one; the
     stand-in's level changes nothing (its bearing holds), the physical model's does; the
-    lift-off ceilings, the tilt scan and the 10-20 Hz modes at level."""
+    lift-off ceilings, the tilt scan, the 10-20 Hz modes at level and issue 28's first two
+    Done-when lines at the stated level."""
     import json
 
     from studies import run_study
+
+    from rig.seed import FIRST_VERTICAL_HZ, TIRE_ALONE_HZ
+    from rig.study.measure import STATED_LEVEL_N
 
     assert run_study("investigations/dissipation.py", ["--out", tmp_path]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -221,12 +225,13 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         entry = summary[key]
         assert entry["modes"] and len(entry["levels"]) >= 3
     assert summary["stand_in/bearings_1"]["level_change_6_12_hz_db"]["hub"] < 1e-3
-    assert max(summary["physical/bearings_2"]["level_change_6_12_hz_db"].values()) > 0.5
-    # the ringing tire lifts off at a several times lower level than the stand-in's lossy one
+    assert max(summary["physical/bearings_1"]["level_change_6_12_hz_db"].values()) > 1.0
+    # the ringing tire carries the stated level, and lifts off below the stand-in's lossy one
     lift = summary["lift_off"]
     for tire in ("stock", "soft"):
         physical, stand_in = (lift[f"{d}/{tire}"]["load_cell_n"] for d in ("physical", "stand_in"))
-        assert physical is not None and stand_in is not None and physical < stand_in / 4
+        assert physical is not None and stand_in is not None
+        assert STATED_LEVEL_N < physical < stand_in
     # below the ceiling, a softer single-bearing tilt lowers the physical model's first hump
     # at every level, and the level moves it far less than the tilt does
     scan = summary["first_hump_by_tilt"]
@@ -238,18 +243,27 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     for h in humps.values():
         assert h == sorted(h, reverse=True) and h[0] - h[-1] > 1.0
     assert max(abs(a - b) for a, b in zip(*humps.values())) < 0.5
-    # the 10-20 Hz modes at a level the tire carries: two bearings hold the plate, so friction
-    # takes no part in their loss at any level; with one, the mode whose line loses most to
-    # friction is more damped at the studies' level than at the gentle one
+    # the 10-20 Hz modes: at a gentle level two bearings hold the plate, so friction takes no
+    # part in their loss; at the stated level, with one, friction takes part in the loss of the
+    # mode that moves the plate most
     band = summary["band_modes"]
-    assert band["bearings_2/1_n"] and band["bearings_1/1_n"]
-    assert all(
-        e["hysteresis_share"] < 0.05 for k, v in band.items() if "bearings_2" in k for e in v
-    )
-    gentle, firm = band["bearings_1/0.2_n"], band["bearings_1/1_n"]
-    k = max(range(len(firm)), key=lambda i: firm[i]["hysteresis_share"])
-    assert firm[k]["hysteresis_share"] > 0.5
-    assert firm[k]["damping_ratio"] > 2 * gentle[k]["damping_ratio"]
+    stated = f"{STATED_LEVEL_N:g}_n"
+    assert band[f"bearings_2/{stated}"] and band[f"bearings_1/{stated}"]
+    assert all(e["hysteresis_share"] < 0.05 for e in band["bearings_2/0.2_n"])
+    assert max(e["hysteresis_share"] for e in band[f"bearings_1/{stated}"]) > 0.3
+    # issue 28's Done-when, lines 1 and 2, at the stated level
+    done = summary["done_when"]
+    one, two = done["bearings_1"], done["bearings_2"]
+    assert one["all_lines_converged"] and not one["lifts_tire"]
+    assert one["first_mode"]["frequency_hz"] == pytest.approx(FIRST_VERTICAL_HZ, rel=0.15)
+    assert one["first_mode"]["hysteresis_share"] >= 0.5
+    assert max(one["level_change_6_12_hz_db"].values()) >= 1.0
+    assert two["bearing_amplitude_over_presliding"]["first_band_max"] < 1.0  # stuck
+    assert done["sprung_5_13_hz_drop_with_two_bearings_db"] > 20.0  # the ~9 Hz peak gone
+    assert one["first_over_dominant_damping"] >= 2.0
+    for tire, e in done["tires_alone"].items():
+        assert e["peak_hz"] == pytest.approx(TIRE_ALONE_HZ[tire], rel=0.03)
+        assert e["over_valley_db"] > 15.0
     assert (tmp_path / "report.md").exists()
 
 

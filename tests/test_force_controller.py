@@ -13,7 +13,9 @@ from rig.measure.excitation import SteppedSine
 from rig.measure.limits import HOLD_MARGIN, travel_room
 from rig.measure.stepped_sine import stepped_sine
 from rig.model.build import settled_data
-from rig.study.measure import STATED_LEVEL_N
+
+#: A load-cell level past the suspension alone's jump at 3.6 Hz (physical dissipation).
+PAST_THE_JUMP_N = 5.0
 
 
 def test_a_linear_line_is_corrected_in_one_proportional_step():
@@ -45,17 +47,18 @@ def test_the_measured_travel_stops_a_rise_but_never_lowers_the_drive():
 
 
 def test_the_sliding_suspension_alone_reaches_the_level_past_the_coils_jump(built):
-    """Physical dissipation at the stated level: on the suspension alone's 3.6 Hz line the seal
-    breaks away and the corner bounces on its coil, so the load cell's force per drive jumps
-    (the proportional correction, from 7 to 38 N, took the armature out of its stroke); the
-    controller's limited, bracketed steps find the level inside the stroke."""
+    """Physical dissipation at 5 N: on the suspension alone's 3.6 Hz line the seal breaks away
+    and the corner bounces on its coil, so the load cell's force per drive jumps (the
+    proportional correction, from 7 to 38 N, took the armature out of its stroke); the
+    controller's limited, bracketed steps find the level inside the stroke. (Between about 2
+    and 4 N the line has no steady state at its level: the jump straddles it.)"""
     m = built("suspension_only", support="stinger", stinger="short", dissipation="physical")
-    exc = SteppedSine(3.6, 3.6, 0.1, STATED_LEVEL_N, at_limit="hold")
+    exc = SteppedSine(3.6, 3.6, 0.1, PAST_THE_JUMP_N, at_limit="hold")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = stepped_sine(m, exc, input="shaker", outputs=["hub:z"])
     room = travel_room(m, settled_data(m))["armature"]
-    assert abs(r.force_n[0] / STATED_LEVEL_N - 1) <= exc.force_tolerance
+    assert abs(r.force_n[0] / PAST_THE_JUMP_N - 1) <= exc.force_tolerance
     assert np.abs(r.frf.H[0, 0, 0]) * r.force_n[0] < HOLD_MARGIN * room
     steps = np.diff(np.log(r.drive_history_n[0][np.isfinite(r.drive_history_n[0])]))
     assert steps.size >= 2 and np.all(np.abs(steps) <= math.log(MAX_DRIVE_STEP) + 1e-12)
@@ -66,12 +69,13 @@ def test_a_line_that_settles_slowly_is_still_corrected_to_its_level(built, monke
     """The physical car, long stinger, 42 Hz, at a level its tire carries: a slow, lightly damped
     mode far from the line keeps it from settling within its cap, so it never reaches the point
     where a settled line is corrected. Started 10 % low, it is corrected halfway through instead
-    of being measured off its level."""
+    of being measured off its level. The foam's loss is the seed model's 2 % here (a fifth of the
+    committed), so the tire's mode near the line rings long enough to make the case."""
     from rig.measure import stepped_sine as ss
 
     predicted = ss._Plan._predicted_drive
     monkeypatch.setattr(ss._Plan, "_predicted_drive", lambda self, *a: 0.9 * predicted(self, *a))
-    m = built("assembled", stinger="long", dissipation="physical")
+    m = built("assembled", stinger="long", dissipation="physical", tire_damping_scale=0.2)
     exc = SteppedSine(42.0, 42.0, 0.1, 0.8, at_limit="hold")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -22,6 +22,7 @@ from rig.model.build import settled_data
 from rig.model.corner import SEAL_IWAN
 from rig.model.equilibrium import _stepped_transition_fd
 from rig.model.friction import Iwan, iwan_in
+from rig.model.tire import RINGING_TIRE_DAMPING_RATIO
 
 IWAN = Iwan(breakaway_n=1.5, presliding_m=10e-6, n=8)
 
@@ -155,9 +156,10 @@ def test_the_stepped_differences_are_mujocos_on_a_model_without_plastic_state(bu
 
 @pytest.mark.parametrize("tire", ["stock", "soft"])
 def test_the_physical_tire_alone_rings_at_the_seeds_peak(built, tire):
-    """The foam relaxes below the band, so the wire-preloaded tire alone is a sharp, lightly
-    damped peak at the seed's 47.3 / 39.8 Hz (3 %), standing far above its valleys, where the
-    stand-in's relaxing foam gives a broad hump."""
+    """The foam relaxes below the band, so the wire-preloaded tire alone is a sharp peak at the
+    seed's 47.3 / 39.8 Hz (3 %), standing far above its valleys, where the stand-in's relaxing
+    foam gives a broad hump; its half-power width is the damping ratio stage 1 sized the loss
+    dashpot for (`rig.model.tire.RINGING_TIRE_DAMPING_RATIO`)."""
     from fbs.peaks import find_peaks
     from rig.measure.linear import measured_frf
     from rig.seed import TIRE_ALONE_HZ
@@ -178,6 +180,9 @@ def test_the_physical_tire_alone_rings_at_the_seeds_peak(built, tire):
     ]
     valley = physical[(f > 25.0) & (f < top)].min()
     assert 20 * np.log10(physical.max() / valley) > 15.0
-    assert 20 * np.log10(physical.max() / valley) > 3 * 20 * np.log10(
+    assert 20 * np.log10(physical.max() / valley) > 2 * 20 * np.log10(
         stand_in.max() / stand_in[(f > 25.0) & (f < top)].min()
     )
+    above = f[physical >= physical.max() / np.sqrt(2)]
+    half_power_ratio = (above[-1] - above[0]) / (2 * top)
+    assert half_power_ratio == pytest.approx(RINGING_TIRE_DAMPING_RATIO, rel=0.25)

@@ -100,9 +100,13 @@ def test_the_road_force_swing_is_newtons_law_on_the_wheel(built):
     """On the tire alone the wheel (with its foam nodes) is the only mass between the load cell
     and the road, so the road force's swing is the load-cell force less the wheel's mass times
     its acceleration: |F (1 - m A)|, with A the measured accelerance, to within the wire's share.
-    Counting the slack ramps, or leaving out the engaged ones, misses it by more."""
+    Counting the slack ramps, or leaving out the engaged ones, misses it by more. The foam's loss
+    dashpot is made light here: the implicit integrator applies a tendon's damping at the step's
+    end velocity while its rate sensor reads the start's, so the sensed road force is off by about
+    omega dt of the dashpot's force (with the committed dashpot, 1.9 % at 60 Hz), which is the
+    time step's, not the rows'."""
     f = np.array([10.0, 30.0, 47.0, 60.0])
-    m = built("tire_only", dissipation="physical")
+    m = built("tire_only", dissipation="physical", tire_damping_scale=0.1)
     q = quasilinear_frf(m, level_n=0.5, frequency_hz=f, outputs=["hub:z"])
     wheel_kg = sum(m.body_mass[b] for b in range(m.nbody) if m.body(b).name.startswith("tire/"))
     newton = q.load_cell_n * np.abs(1 - wheel_kg * q.frf.H[:, 0, 0])

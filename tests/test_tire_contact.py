@@ -33,17 +33,26 @@ def test_the_sensed_road_force_is_the_models_own_at_any_state(built, dissipation
 
 def test_a_drive_that_lifts_the_tire_off_the_road_stops_the_test(built, monkeypatch):
     """The ringing stock tire alone at its 47.3 Hz peak: 5 N at the load cell would need the road
-    to pull on the tire. Refused before the first step, with the level that passes; and, were the
-    prediction skipped, stopped on the line itself. 0.2 N keeps the tire on the road."""
+    to pull on the tire. Refused before the first step, with the level that passes, which then
+    runs; and, were the prediction skipped, stopped on the line itself. 0.2 N keeps the tire on
+    the road."""
+    import re
+
     from rig.measure import stepped_sine as ss
 
     m = built("tire_only", tire="stock", dissipation="physical")
     line = SteppedSine(47.3, 47.3, 0.1, 5.0)
     with pytest.raises(
         InvalidTestError,
-        match=r"tire would leave the road plate on the 47.3 Hz line at 5 N: .* at most (0\.9|1\.0)\d* N",
-    ):
+        match=r"tire would leave the road plate on the 47.3 Hz line at 5 N: .* at most \d",
+    ) as refused:
         stepped_sine(m, line, input="shaker", outputs=["hub:z"])
+    named = float(re.search(r"at most ([0-9.]+) N", str(refused.value)).group(1))
+    assert 0.2 < named < 5.0
+    passes = stepped_sine(
+        m, SteppedSine(47.3, 47.3, 0.1, 0.98 * named), input="shaker", outputs=["hub:z"]
+    )
+    assert passes.converged.all()
     monkeypatch.setattr(ss._Plan, "_check_tire_predicted", lambda self, *a: None)
     with pytest.raises(InvalidTestError, match=r"tire leaves the road plate on the 47.3 Hz line"):
         stepped_sine(m, line, input="shaker", outputs=["hub:z"])

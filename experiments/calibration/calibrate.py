@@ -41,11 +41,13 @@ line it sits on; a point whose test lifts the tire or has a line without a stead
 `INVALID_TEST_COST` more. Stage 3 reports the stuck limit and the rows at the level; stage 4
 measures with the physical dissipation at the level. Writing its result leaves the stand-in's
 own groups (stuck seal, presliding bearing, in-band foam) as they were fitted with the shared
-values before.
+values before. With ``--tires-only`` it runs stage 1 of the physical dissipation instead: the
+ringing tires' slow Maxwell stiffness solved so that each tire alone peaks at its target, their
+loss dashpots at `rig.model.tire.RINGING_TIRE_DAMPING_RATIO` (the ``tire_*_ringing`` groups only).
 
     python experiments/calibration/calibrate.py [--out DIR] [--dry-run] [--report-only] [--max-evaluations N]
                                     [--start-from DIR/vertical_fit_best.json] [--tires-only | --arm-legs-only]
-                                    [--dissipation stand_in|physical] [--level N]
+                                    [--dissipation stand_in|physical [--tires-only]] [--level N]
 
 Stage 2 writes its best point so far to DIR/vertical_fit_best.json at every improvement; after
 an interrupt, ``--start-from`` that file picks up from there.
@@ -81,7 +83,7 @@ from rig.measure.press import eq141_force_n, press_test
 from rig.measure.quasilinear import mode_on_its_line, quasilinear_frf
 from rig.model.bearing import breakaway_force_n
 from rig.model.spec_tools import tendon_ids
-from rig.model.tire import WHEEL_ASSEMBLY_MASS_KG
+from rig.model.tire import RINGING_TIRE_DAMPING_RATIO, WHEEL_ASSEMBLY_MASS_KG
 from rig.resources import calibration_path
 from rig.seed import (
     ARM_PEAKS_HZ,
@@ -92,7 +94,7 @@ from rig.seed import (
     TIRE_ALONE_HZ,
 )
 from rig.study.cli import default_out_dir, run_study
-from rig.study.measure import DEFAULT_LEVEL_N, DEFAULT_MEASURED_DF_HZ, Bench, Measurement
+from rig.study.measure import DEFAULT_MEASURED_DF_HZ, STATED_LEVEL_N, Bench, Measurement
 from rig.study.report import Curve, bode_figure, rel_dev, write_report, write_summary
 
 #: Its targets, by name (`rig.seed.CALIBRATION_TARGETS`: the studies mark the rows that report
@@ -136,10 +138,10 @@ VERTICAL_KNOBS = {
     "plate_tilt": ("bearing", "tilt_stiffness_n_m_per_rad"),
 }
 #: The load-cell force amplitude (N) the physical dissipation is fitted at by default: the
-#: studies' stepped sine level (`rig.study.measure.DEFAULT_LEVEL_N`), below the force-controlled
-#: level at which the ringing tire first lifts off the road plate
-#: (`experiments/investigations/dissipation.py`, ``lift_off``).
-PHYSICAL_FIT_LEVEL_N = DEFAULT_LEVEL_N
+#: stated level (`rig.study.measure.STATED_LEVEL_N`), below the force-controlled level at which
+#: the ringing tire first lifts off the road plate (`experiments/investigations/dissipation.py`,
+#: ``lift_off``).
+PHYSICAL_FIT_LEVEL_N = STATED_LEVEL_N
 #: Stage 2's parameters under the physical dissipation (``--level``): the stand-in's that the
 #: physical model shares, and the seal's dry friction in place of the stand-ins' stuck seal,
 #: presliding bearing and in-band foam relaxation (which it does not have). The bearing's
@@ -192,6 +194,12 @@ SOURCES = {
         "targets, the first vertical mode that of the line it sits on; a point whose test lifts the tire or has a "
         "line without a steady state penalised, a start or a result that does either refused"
     ),
+    "stage 1 physical": (
+        f"{T} stage 1 --dissipation physical --tires-only: the ringing foam's slow Maxwell branch, its stiffness "
+        f"solved so that the wire-preloaded tire alone peaks at {TIRE_TARGETS_HZ['stock']} Hz (stock, seed Fig 94) or "
+        f"{TIRE_TARGETS_HZ['soft']} Hz (soft, Fig 110), with the loss dashpot beside it at "
+        f"{RINGING_TIRE_DAMPING_RATIO:g} of critical on the wheel's mass at that peak"
+    ),
     "stage 2b": (
         f"{T} stage 2b: Nelder-Mead on the suspension alone's hub z peaks in {SUSPENSION_BAND_HZ[0]:g}-"
         f"{SUSPENSION_BAND_HZ[1]:g} Hz against {SUSPENSION_PEAKS_HZ} Hz (seed Fig 98), the rest kept at stage 2's values"
@@ -228,6 +236,13 @@ PROVENANCE = {
     },
     "stage 2b": {
         "arm_legs": "stiffness: stage 2b; damping: chosen (light: the seed's 52 / 57 Hz peaks are sharp)"
+    },
+    "stage 1 physical": {
+        f"tire_{tire}_ringing": (
+            "Maxwell stiffness and loss dashpot: stage 1 physical (the dashpot at the chosen damping ratio); "
+            "relaxation time: chosen (models/README.md, Dissipation)"
+        )
+        for tire in ("stock", "soft")
     },
     "stage 1": {
         "tire_stock": (
@@ -301,6 +316,45 @@ def fit_tire(cal: Calibration, tire: str, omega_tau: float) -> tuple[Calibration
             cal.value(f"tire_{tire}", "maxwell_damping_n_s_per_m"), 3
         ),
         "peak_hz": tire_alone_peak(cal, tire, f),
+    }
+
+
+def with_ringing(cal: Calibration, tire: str, k1: float, damping_ratio: float) -> Calibration:
+    """``cal`` with a ringing tire's slow Maxwell stiffness ``k1`` and the loss dashpot beside it
+    at ``damping_ratio`` of critical on the wheel's mass at the tire's target peak."""
+    omega = 2 * math.pi * TIRE_TARGETS_HZ[tire]
+    return cal.replace(
+        {
+            (f"tire_{tire}_ringing", "maxwell_stiffness_n_per_m"): k1,
+            (f"tire_{tire}_ringing", "loss_damping_n_s_per_m"): round(
+                2 * damping_ratio * WHEEL_ASSEMBLY_MASS_KG * omega, 3
+            ),
+        }
+    )
+
+
+def fit_ringing_tire(
+    cal: Calibration, tire: str, damping_ratio: float = RINGING_TIRE_DAMPING_RATIO
+) -> tuple[Calibration, dict]:
+    """Stage 1 of the physical dissipation: the ringing tire's Maxwell stiffness solved so that
+    the tire alone peaks at its target, its loss dashpot at ``damping_ratio``."""
+    target = TIRE_TARGETS_HZ[tire]
+    f = np.arange(0.5 * target, 2.0 * target, 0.01)
+    start = float(cal.value(f"tire_{tire}_ringing", "maxwell_stiffness_n_per_m"))
+
+    def residual(k1):
+        return (
+            tire_alone_peak(with_ringing(cal, tire, k1, damping_ratio), tire, f, "physical")
+            - target
+        )
+
+    k1 = round(brentq(residual, 0.5 * start, 2.0 * start, xtol=1.0), 1)
+    cal = with_ringing(cal, tire, k1, damping_ratio)
+    return cal, {
+        "maxwell_stiffness_n_per_m": k1,
+        "damping_ratio": damping_ratio,
+        "loss_damping_n_s_per_m": cal.value(f"tire_{tire}_ringing", "loss_damping_n_s_per_m"),
+        "peak_hz": tire_alone_peak(cal, tire, f, "physical"),
     }
 
 
@@ -766,7 +820,8 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--tires-only",
         action="store_true",
-        help="refit stage 1 (the tires) only, keeping stage 2's values",
+        help="refit stage 1 (the tires) only, keeping stage 2's values; with --dissipation "
+        "physical, the ringing tires (tire_*_ringing)",
     )
     parser.add_argument(
         "--arm-legs-only",
@@ -789,7 +844,7 @@ def main(argv=None) -> int:
         default="stand_in",
         help="stand_in: stages 1, 2 and 2b on the friction-free twin; physical: stage 2 on the "
         "physical dissipation at --level (PHYSICAL_KNOBS), force-controlled, the tires and the "
-        "legs kept (default %(default)s)",
+        "legs kept, or with --tires-only its stage 1 (default %(default)s)",
     )
     parser.add_argument(
         "--level",
@@ -812,16 +867,16 @@ def main(argv=None) -> int:
         args.level = PHYSICAL_FIT_LEVEL_N
     if not (math.isfinite(args.level) and args.level > 0):
         parser.error(f"--level must be a positive number of N, got {args.level}")
-    if physical and (args.tires_only or args.arm_legs_only):
-        parser.error("--dissipation physical fits stage 2 only")
+    if physical and args.arm_legs_only:
+        parser.error("--dissipation physical fits stage 2, or stage 1 with --tires-only")
     level = args.level if physical else None
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary: dict = {}
     cal = Calibration.load(calibration_path())
-    if not args.report_only:
+    if not (args.report_only or (physical and args.tires_only)):  # stage 1 physical: tires only
         cal = cal.replace({("bearing", "reference_friction_n"): reference_friction(cal)})
-    if physical and not args.report_only:
+    if physical and not (args.report_only or args.tires_only):
         refuse_invalid(parser, evaluate(cal, level), level, "the starting point")
     if not (args.report_only or args.tires_only or args.arm_legs_only):
         print("stage 2: corner, vertical targets ...", flush=True)
@@ -845,6 +900,11 @@ def main(argv=None) -> int:
             print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
             cal, summary[f"tire_{tire}"] = fit_tire(cal, tire, omega_tau)
         cal = refitted(cal, "stage 1")
+    elif physical and args.tires_only:
+        for tire in ("stock", "soft"):
+            print(f"stage 1 physical: {tire} ringing tire ...", flush=True)
+            cal, summary[f"tire_{tire}"] = fit_ringing_tire(cal, tire)
+        cal = refitted(cal, "stage 1 physical")
     else:
         for tire in ("stock", "soft"):
             target = TIRE_TARGETS_HZ[tire]

@@ -22,10 +22,18 @@ stinger, one and two bearings:
 
 * what the friction does to the 10-20 Hz modes at a level the tire carries (`band_modes`): each
   stuck mode of the physical twin in 10-20 Hz followed to its own line under force control at
-  a gentle level and at the studies' (`rig.study.measure.DEFAULT_LEVEL_N`), one and two
+  a gentle level and at the stated one (`rig.study.measure.STATED_LEVEL_N`), one and two
   bearings: its frequency and damping there, and the share of that line's loss in friction
   hysteresis (the seed's triplet stays with two bearings and is sharp, so its modes cannot be
   ones the friction damps).
+
+* issue 28's first two Done-when lines on the physical model at the stated level
+  (`rig.study.measure.STATED_LEVEL_N`, load cell, force control; `done_when`): with one
+  bearing, the first vertical mode on its line (frequency, damping ratio, the share of its
+  line's loss in friction hysteresis) and the level's change of the car in 6-12 Hz
+  (`LEVEL_CHANGE_N`); with two, whether the bearing stays inside its presliding on every line
+  and how far the sprung mass's 5-13 Hz response drops; the dominant peak's mode on its line and
+  the first mode's damping over it; the tires alone's peaks and their half-power damping.
 
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
 `tests/test_quasilinear.py` and `tests/test_energy.py`.
@@ -35,6 +43,7 @@ Linear and quasi-linear only (seconds): the time-domain checks of the describing
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -51,11 +60,13 @@ from rig.measure.quasilinear import (
     quasilinear_frf,
     quasilinear_modes,
 )
+from rig.model.bearing import BEARING_IWAN
 from rig.model.build import settled_data
+from rig.model.friction import iwan_in
 from rig.resources import calibration_path
-from rig.seed import ARM_PEAKS_HZ
+from rig.seed import ARM_PEAKS_HZ, TIRE_ALONE_HZ
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
-from rig.study.measure import DEFAULT_LEVEL_N, STATED_LEVEL_N
+from rig.study.measure import STATED_LEVEL_N
 from rig.study.report import Curve, bode_figure, write_summary
 
 MODELS = ("stand_in", "physical")
@@ -80,7 +91,14 @@ TILT_LEVELS_N = (0.2, 0.5)
 PEAK_BAND_HZ = (5.0, 25.0)
 #: `band_modes`: the band, and the load-cell force levels (N, force control).
 BAND_HZ = (10.0, 20.0)
-BAND_LEVELS_N = (0.2, DEFAULT_LEVEL_N)
+BAND_LEVELS_N = (0.2, STATED_LEVEL_N)
+#: The load-cell levels (N) of the first vertical mode's scan (`first_mode_by_level`).
+SCAN_LEVELS_N = (0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
+#: The two load-cell levels (N) whose FRFs issue 28's level change compares in 6-12 Hz.
+LEVEL_CHANGE_N = (0.2, 2.0)
+#: The dominant peak's band (Hz), and the tires alone's lines (Hz).
+DOMINANT_BAND_HZ = (30.0, 60.0)
+TIRE_AXIS_HZ = np.arange(20.0, 70.0, 0.02)
 PEAK_PROMINENCE_DB = 0.5
 
 
@@ -275,6 +293,165 @@ def band_modes() -> dict:
     return out
 
 
+def _nearest(modes, line: float):
+    return int(np.argmin(np.abs(modes.frequency_hz - line)))
+
+
+def first_mode_by_level() -> dict:
+    """The one-bearing car's first vertical mode on its line at each of `SCAN_LEVELS_N` (force
+    control): where the bearing starts to slide, the mode leaves the tilt's frequency and falls
+    towards the seed's 9 Hz, its damping and its friction share rising."""
+    m = rig.build("assembled", stinger="short", dissipation="physical")
+    d = settled_data(m)
+    slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+    presliding = iwan_in(m, BEARING_IWAN).presliding_m
+    f = AXIS_HZ
+    first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
+    out = {}
+    for level in SCAN_LEVELS_N:
+        q = quasilinear_frf(
+            m, level_n=level, frequency_hz=f, outputs=["sprung:z"], data=d, control="force"
+        )
+        sprung = q.frf.response("sprung:z", "hub:z")
+        hump = float(f[first][np.argmax(np.abs(sprung[first]))])
+        modes, k, line, settled = mode_on_its_line(
+            m, q, hump, lambda mo, ln: mo.most_moving(slide, *FIRST_BAND_HZ), data=d
+        )
+        out[f"{level:g}"] = {
+            "hump_hz": round(hump, 2),
+            "frequency_hz": None if k is None else round(float(modes.frequency_hz[k]), 2),
+            "damping_ratio": None if k is None else round(float(modes.damping_ratio[k]), 4),
+            "hysteresis_share": round(budget_on_line(m, q, line).hysteresis_share, 3),
+            "bearing_amplitude_over_presliding": round(
+                float(q.amplitude_m["bearing/iwan"][first].max() / presliding), 3
+            ),
+            "lifts_tire": bool(q.lifts_tire().any()),
+        }
+    return out
+
+
+def suspension_alone_at_level() -> dict:
+    """The suspension alone on the stinger (physical, force control) at the stated level: the
+    lines without a steady state at that load-cell force (the seal's breakaway makes the force
+    per drive jump), which a test of it at this level would meet."""
+    m = rig.build("suspension_only", support="stinger", stinger="short", dissipation="physical")
+    q = quasilinear_frf(
+        m, level_n=STATED_LEVEL_N, frequency_hz=SCAN_AXIS_HZ, outputs=["hub:z"], control="force"
+    )
+    bad = SCAN_AXIS_HZ[~q.converged]
+    return {
+        "level_n": STATED_LEVEL_N,
+        "lines": int(SCAN_AXIS_HZ.size),
+        "lines_without_steady_state": int(bad.size),
+        "their_range_hz": [round(float(bad.min()), 2), round(float(bad.max()), 2)]
+        if bad.size
+        else None,
+    }
+
+
+def done_when() -> dict:
+    """Issue 28's first two Done-when lines, measured on the physical model at the stated level
+    under force control (the quasi-linear stepped sine, short stinger)."""
+    out: dict = {"level_n": STATED_LEVEL_N}
+    f = AXIS_HZ
+    band = (f >= LEVEL_BAND_HZ[0]) & (f <= LEVEL_BAND_HZ[1])
+    first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
+    dominant = (f >= DOMINANT_BAND_HZ[0]) & (f <= DOMINANT_BAND_HZ[1])
+    sprung_max = {}
+    for bearings in BEARINGS:
+        m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
+        d = settled_data(m)
+        slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
+        tests = {
+            level: quasilinear_frf(
+                m, level_n=level, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
+            )
+            for level in sorted({*LEVEL_CHANGE_N, STATED_LEVEL_N})
+        }
+        q = tests[STATED_LEVEL_N]
+        hub, sprung = (q.frf.response(o, "hub:z") for o in OUTPUTS)
+        sprung_max[bearings] = float(np.abs(sprung[first]).max())
+        lo, hi = (tests[level].frf for level in LEVEL_CHANGE_N)
+        entry: dict = {
+            "level_change_6_12_hz_db": {
+                o.split(":")[0]: round(
+                    float(
+                        np.max(
+                            np.abs(
+                                20
+                                * np.log10(
+                                    np.abs(
+                                        hi.response(o, "hub:z")[band]
+                                        / lo.response(o, "hub:z")[band]
+                                    )
+                                )
+                            )
+                        )
+                    ),
+                    3,
+                )
+                for o in OUTPUTS
+            },
+            "all_lines_converged": bool(q.converged.all()),
+            "lifts_tire": bool(q.lifts_tire().any()),
+        }
+        presliding = iwan_in(m, BEARING_IWAN).presliding_m
+        amplitude = q.amplitude_m["bearing/iwan"] / presliding
+        entry["bearing_amplitude_over_presliding"] = {
+            "first_band_max": round(float(amplitude[first].max()), 3),
+            "max": round(float(amplitude.max()), 3),
+            "max_on_hz": round(float(f[np.argmax(amplitude)]), 2),
+        }
+        hump = float(f[first][np.argmax(np.abs(sprung[first]))])
+        modes, k, line, settled = mode_on_its_line(
+            m, q, hump, lambda mo, ln, dof=slide: mo.most_moving(dof, *FIRST_BAND_HZ), data=d
+        )
+        if k is not None:
+            entry["first_mode"] = {
+                "frequency_hz": round(float(modes.frequency_hz[k]), 2),
+                "damping_ratio": round(float(modes.damping_ratio[k]), 4),
+                "on_its_line": settled,
+                "hysteresis_share": round(budget_on_line(m, q, line).hysteresis_share, 3),
+            }
+        top = float(f[dominant][np.argmax(np.abs(hub[dominant]))])
+        modes, k, line, settled = mode_on_its_line(m, q, top, _nearest, data=d)
+        entry["dominant_mode"] = {
+            "peak_hz": round(top, 2),
+            "frequency_hz": round(float(modes.frequency_hz[k]), 2),
+            "damping_ratio": round(float(modes.damping_ratio[k]), 4),
+            "on_its_line": settled,
+        }
+        if "first_mode" in entry:
+            entry["first_over_dominant_damping"] = round(
+                entry["first_mode"]["damping_ratio"] / entry["dominant_mode"]["damping_ratio"], 2
+            )
+        out[f"bearings_{bearings}"] = entry
+    out["first_mode_by_level_one_bearing"] = first_mode_by_level()
+    out["suspension_alone_at_level"] = suspension_alone_at_level()
+    out["sprung_5_13_hz_drop_with_two_bearings_db"] = round(
+        20 * math.log10(sprung_max[1] / sprung_max[2]), 2
+    )
+    tires = {}
+    for tire in ("stock", "soft"):
+        m = rig.build("tire_only", tire=tire, dissipation="physical")
+        a = np.abs(measured_frf(m, outputs=["hub:z"], frequency_hz=TIRE_AXIS_HZ).H[:, 0, 0])
+        top = float(TIRE_AXIS_HZ[np.argmax(a)])
+        above = TIRE_AXIS_HZ[a >= a.max() / math.sqrt(2)]
+        tires[tire] = {
+            "peak_hz": round(top, 2),
+            "seed_hz": TIRE_ALONE_HZ[tire],
+            "half_power_damping_ratio": round(float((above[-1] - above[0]) / (2 * top)), 4),
+            "over_valley_db": round(
+                float(
+                    20 * np.log10(a.max() / a[(TIRE_AXIS_HZ > 25.0) & (TIRE_AXIS_HZ < top)].min())
+                ),
+                1,
+            ),
+        }
+    out["tires_alone"] = tires
+    return out
+
+
 def evaluate() -> dict:
     out: dict = {}
     for dissipation in MODELS:
@@ -365,6 +542,78 @@ def report_rows(summary: dict) -> list[tuple]:
                     f"loss {e['loss']}",
                 )
             )
+    w = summary.get("done_when")
+    if w:
+        one, two = w["bearings_1"], w["bearings_2"]
+        fm = one.get("first_mode", {})
+        rows.append(
+            (
+                f"issue 28, one bearing, {w['level_n']:g} N: first vertical mode",
+                "damping mostly (>= 50 %) friction hysteresis",
+                f"{fm.get('frequency_hz')} Hz, zeta {fm.get('damping_ratio')}",
+                f"{100 * fm.get('hysteresis_share', float('nan')):.0f} % of its line's loss hysteresis",
+            )
+        )
+        rows.append(
+            (
+                f"issue 28, one bearing: level change 6-12 Hz ({LEVEL_CHANGE_N[0]:g} vs {LEVEL_CHANGE_N[1]:g} N)",
+                ">= 1 dB somewhere",
+                f"hub {one['level_change_6_12_hz_db']['hub']} dB, sprung {one['level_change_6_12_hz_db']['sprung']} dB",
+                "",
+            )
+        )
+        rows.append(
+            (
+                f"issue 28, two bearings, {w['level_n']:g} N",
+                "sticks, the ~9 Hz peak gone",
+                f"bearing amplitude in {FIRST_BAND_HZ[0]:g}-{FIRST_BAND_HZ[1]:g} Hz at most "
+                f"{two['bearing_amplitude_over_presliding']['first_band_max']} x its presliding distance "
+                f"({two['bearing_amplitude_over_presliding']['max']} x on {two['bearing_amplitude_over_presliding']['max_on_hz']} Hz); "
+                f"sprung 5-13 Hz {w['sprung_5_13_hz_drop_with_two_bearings_db']} dB below one bearing's",
+                "",
+            )
+        )
+        rows.append(
+            (
+                f"issue 28, one bearing, {w['level_n']:g} N: first mode over dominant peak, damping",
+                ">= 2",
+                f"{one.get('first_over_dominant_damping')}",
+                f"dominant mode {one['dominant_mode']['frequency_hz']} Hz, zeta {one['dominant_mode']['damping_ratio']}",
+            )
+        )
+        for level, e in w["first_mode_by_level_one_bearing"].items():
+            rows.append(
+                (
+                    f"physical, one bearing, {level} N load cell: first vertical mode",
+                    "~9 Hz, heavily damped",
+                    f"{e['frequency_hz']} Hz, zeta {e['damping_ratio']} (hump {e['hump_hz']} Hz)",
+                    f"{100 * e['hysteresis_share']:.0f} % hysteresis; bearing {e['bearing_amplitude_over_presliding']} x "
+                    "its presliding distance" + ("; the tire lifts" if e["lifts_tire"] else ""),
+                )
+            )
+        sa = w["suspension_alone_at_level"]
+        rows.append(
+            (
+                f"physical, suspension alone on the stinger, {sa['level_n']:g} N load cell",
+                "-",
+                f"{sa['lines_without_steady_state']} of {sa['lines']} lines without a steady state"
+                + (
+                    f" in {sa['their_range_hz'][0]}-{sa['their_range_hz'][1]} Hz"
+                    if sa["their_range_hz"]
+                    else ""
+                ),
+                "force control",
+            )
+        )
+        for tire, e in w["tires_alone"].items():
+            rows.append(
+                (
+                    f"issue 28: {tire} tire alone peak (Hz)",
+                    f"{e['seed_hz']} (3 %), sharp",
+                    f"{e['peak_hz']}",
+                    f"half-power zeta {e['half_power_damping_ratio']}, {e['over_valley_db']} dB over its valley",
+                )
+            )
     return rows
 
 
@@ -379,6 +628,8 @@ def main(argv=None) -> int:
     summary["first_hump_by_tilt"] = first_hump_by_tilt()
     print("10-20 Hz modes at level ...", flush=True)
     summary["band_modes"] = band_modes()
+    print("issue 28's Done-when at the stated level ...", flush=True)
+    summary["done_when"] = done_when()
     for key, (_, curves) in results.items():
         bode_figure(
             args.out / f"{key.replace('/', '_')}.png",

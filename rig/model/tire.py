@@ -38,6 +38,14 @@ TIRE_SIDES = ("left", "right")
 #: drifts with an e-folding time of tens of seconds), and lengths still resolve 1e-12 m.
 TIRE_ANCHOR_M = 1.0e4
 WHEEL_ASSEMBLY_MASS_KG = 0.643  # wheel and tire 0.641 + two 1 g foam nodes (tire_*.xml)
+#: The ringing tire's damping ratio on the tire alone's mode (``dissipation="physical"``), which
+#: its loss dashpot is sized for (`experiments/calibration/calibrate.py`, stage 1 physical:
+#: c = 2 zeta m omega at the target peak, m the wheel's mass): a loss factor of 0.2, a flexible
+#: polyurethane foam's (0.1-0.3 in 10-100 Hz) under a rubber tread. The seed gives no loss for
+#: its foam; its own two-mass model assumed 2 % (§4.2), with which the tire's road force swings
+#: past its static load at about 1.4 N of load-cell force, below the level at which the single
+#: bearing slides (`experiments/investigations/dissipation.py`, ``lift_off``).
+RINGING_TIRE_DAMPING_RATIO = 0.10
 
 
 def fit_ramps(coeffs_n_mm: np.ndarray, range_mm: tuple[float, float], n_segments: int):

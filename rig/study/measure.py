@@ -75,16 +75,15 @@ METHODS = ("shaker", "linear")
 #: and far above the load cell's noise floor (about 4 mN).
 DEFAULT_LEVEL_N = 1.0
 #: The level (N of load-cell force) the physical dissipation (``dissipation="physical"``) is
-#: fitted at: the seal's friction (models/calibration.json ``seal_friction``) puts the
-#: one-bearing car's first vertical mode at the seed's 9 Hz here. The seed does not print its
-#: level; with the bearing's measured friction (`rig.model.bearing.tilt_test_load_n`) the plate
-#: stays in its presliding at a few tenths of a newton, so the seed's hump, which needs it
-#: sliding, says the seed drove harder. 5 N is well inside the load cell's 100 lbf range and the
-#: coil's rating; a wire drive must still stay below the wire's 3 N pretension. It is not a level
-#: the ringing tire carries: near its peak the drive would lift it off the road plate, which a
-#: test stops on (`rig.measure.readout.check_tire_on_road`), so the physical dissipation's level
-#: and fit are to be chosen again with the recalibration (models/README.md, Dissipation).
-STATED_LEVEL_N = 5.0
+#: measured and fitted at. The seed does not print its level; its heavily damped 9 Hz hump needs
+#: the single bearing sliding, which under force control sets in from about 2 N (at a few tenths
+#: of a newton the plate stays in its presliding and rings lightly damped above 9 Hz). The ringing
+#: tire must carry it: with its foam's loss (`experiments/calibration/calibrate.py`
+#: ``RINGING_TIRE_DAMPING_RATIO``) its road force swings past its static load only above about
+#: 4 N, near its peak (`experiments/investigations/dissipation.py`, ``lift_off``). 3 N sits
+#: between, inside the load cell's 100 lbf range and the coil's rating; a wire drive must still
+#: stay below the wire's pretension (about 3 N), so the wire's tests need a lower one.
+STATED_LEVEL_N = 3.0
 #: The dissipation models a study can measure with (`rig.model.options`).
 DISSIPATIONS = CONFIGS["assembled"][1]["dissipation"].choices
 #: What the studies' models lose energy in, unless asked otherwise: the models' own default.
