@@ -23,7 +23,14 @@ from rig.measure.readout import (
     SensorNoise,
 )
 from rig.measure.stepped_sine import stepped_sine
-from rig.study.measure import Bench, Measurement, input_levels, remove_grounded_support
+from rig.study.measure import (
+    DEFAULT_LEVEL_N,
+    STATED_LEVEL_N,
+    Bench,
+    Measurement,
+    input_levels,
+    remove_grounded_support,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -99,6 +106,10 @@ def test_measurement_refuses_what_it_cannot_run():
     block = Measurement().block(2.5e-4)
     assert block["friction"] and block["noise"]["force_rms_n"] > 0
     assert Measurement(dissipation="physical").block()["dissipation"] == "physical"
+    # each dissipation's own level unless told: the physical one's friction must slide
+    assert Measurement().level_n == DEFAULT_LEVEL_N
+    assert Measurement(dissipation="physical").level_n == STATED_LEVEL_N != DEFAULT_LEVEL_N
+    assert Measurement(dissipation="physical", level_n=0.5).level_n == 0.5
     with pytest.raises(ConfigError, match="dissipation"):
         Measurement(dissipation="viscous")
 

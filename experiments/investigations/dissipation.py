@@ -31,8 +31,9 @@ stinger, one and two bearings:
   (`rig.study.measure.STATED_LEVEL_N`, load cell, force control; `done_when`): with one
   bearing, the first vertical mode on its line (frequency, damping ratio, the share of its
   line's loss in friction hysteresis) and the level's change of the car in 6-12 Hz
-  (`LEVEL_CHANGE_N`); with two, whether the bearing stays inside its presliding on every line
-  and how far the sprung mass's 5-13 Hz response drops; the dominant peak's mode on its line and
+  (`LEVEL_CHANGE_N`); with two, the bearing's largest amplitude over its presliding distance
+  on the first mode's lines (5-13 Hz) and on any line, and how far the sprung mass's 5-13 Hz
+  response drops; the dominant peak's mode on its line and
   the first mode's damping over it; the tires alone's peaks and their half-power damping.
 
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are

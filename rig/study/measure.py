@@ -48,6 +48,7 @@ __all__ = [
     "METHODS",
     "DEFAULT_LEVEL_N",
     "STATED_LEVEL_N",
+    "default_level_n",
     "DEFAULT_DISSIPATION",
     "DISSIPATIONS",
     "DEFAULT_MEASURED_DF_HZ",
@@ -84,6 +85,15 @@ DEFAULT_LEVEL_N = 1.0
 #: between, inside the load cell's 100 lbf range and the coil's rating; a wire drive must still
 #: stay below the wire's pretension (about 3 N), so the wire's tests need a lower one.
 STATED_LEVEL_N = 3.0
+
+
+def default_level_n(dissipation: str) -> float:
+    """The load-cell level (N) a study measures at unless told: the physical dissipation's
+    stated level (`STATED_LEVEL_N`: its friction must slide, its tire stay on the road), the
+    stand-in's `DEFAULT_LEVEL_N` (its bearing holds at any level a test uses)."""
+    return STATED_LEVEL_N if dissipation == "physical" else DEFAULT_LEVEL_N
+
+
 #: The dissipation models a study can measure with (`rig.model.options`).
 DISSIPATIONS = CONFIGS["assembled"][1]["dissipation"].choices
 #: What the studies' models lose energy in, unless asked otherwise: the models' own default.
@@ -113,7 +123,8 @@ class Measurement:
     """How a study's FRFs are obtained (``method`` one of `METHODS`), and at what settings."""
 
     method: str = "shaker"
-    level_n: float = DEFAULT_LEVEL_N
+    #: None: the dissipation's own level (`default_level_n`).
+    level_n: float | None = None
     df_hz: float = DEFAULT_MEASURED_DF_HZ
     full_interface_df_hz: float = DEFAULT_FULL_INTERFACE_DF_HZ
     noise: bool = True
@@ -127,12 +138,14 @@ class Measurement:
             raise ConfigError(
                 f"unknown measurement method {self.method!r}; valid: {', '.join(METHODS)}"
             )
-        if not self.level_n > 0:
-            raise ConfigError(f"the test level must be positive; got {self.level_n} N")
         if self.dissipation not in DISSIPATIONS:
             raise ConfigError(
                 f"unknown dissipation {self.dissipation!r}; valid: {', '.join(DISSIPATIONS)}"
             )
+        if self.level_n is None:
+            object.__setattr__(self, "level_n", default_level_n(self.dissipation))
+        if not self.level_n > 0:
+            raise ConfigError(f"the test level must be positive; got {self.level_n} N")
         if self.control not in ("force", "open_loop"):
             raise ConfigError(f"control must be force or open_loop; got {self.control!r}")
         if not isinstance(self.measure_cycles, int) or self.measure_cycles < 1:
@@ -695,8 +708,9 @@ def add_measure_arguments(parser: argparse.ArgumentParser, *, full_interface: bo
     parser.add_argument(
         "--level",
         type=float,
-        default=DEFAULT_LEVEL_N,
-        help="stepped-sine force amplitude, N (default %(default)s)",
+        default=None,
+        help=f"stepped-sine force amplitude, N (default {DEFAULT_LEVEL_N:g}; "
+        f"{STATED_LEVEL_N:g} with --dissipation physical)",
     )
     if full_interface:
         parser.add_argument(
@@ -712,7 +726,8 @@ def add_measure_arguments(parser: argparse.ArgumentParser, *, full_interface: bo
         choices=DISSIPATIONS,
         default=DEFAULT_DISSIPATION,
         help="what the models lose energy in (default %(default)s): 'physical' is dry friction "
-        f"in the bearing and the seal and a ringing tire, fitted at --level {STATED_LEVEL_N:g}",
+        f"in the bearing and the seal and a ringing tire, measured at {STATED_LEVEL_N:g} N "
+        "unless --level says otherwise",
     )
     parser.add_argument(
         "--open-loop",
