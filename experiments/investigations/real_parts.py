@@ -65,7 +65,7 @@ from rig.seed import ARM_PEAKS_HZ, STIFF_SPRING_N_PER_M
 from rig.sensitivity import stiffened
 from rig.study.analysis import SPRING_BANDS_HZ, phase_rows, phase_summary, stiff_spring_change_db
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
-from rig.study.measure import DEFAULT_LEVEL_N
+from rig.study.measure import STATED_LEVEL_N
 from rig.study.report import write_summary
 
 #: 1 mm steel music wire for both steel stingers (the plastic one stays as its file has it).
@@ -270,8 +270,8 @@ SEARCH_POPULATION, SEARCH_GENERATIONS, SEARCH_SEED = 6, 12, 1
 TILT_CONTINUATION = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5)
 #: Load-cell levels (N, force control) at which the search's best point is measured as a
 #: stepped sine would (`rig.measure.quasilinear`: the bearing's and the seal's friction at
-#: their describing functions): a small one and the studies' default.
-LEVELS_N = (0.2, DEFAULT_LEVEL_N)
+#: their describing functions): a small one and the stated one.
+LEVELS_N = (0.2, STATED_LEVEL_N)
 #: The sprung mass's first hump is looked for in this band (rig_validation's).
 HUMP_BAND_HZ = (5.0, 13.0)
 #: A target peak left without one costs this (a 30 % miss).
