@@ -9,7 +9,7 @@ linearised about the settled state (`rig.measure.linear.measured_frf`; the stuck
 shock seal are their presliding elements there, models/README.md), and the report shows seed,
 measured and linear side by side. Modal quantities (the first vertical mode and its damping)
 are the twin's in both columns. Peaks come from `fbs.peaks.find_peaks` (>= 1 dB prominence),
-everywhere. The first vertical mode is also measured at three levels (0.2, 2 and 5 N, `LEVELS_N`)
+everywhere. The first vertical mode is also measured at three levels (0.2 and 2 N and the stated level, `LEVELS_N`)
 with one and two bearings, 3-25 Hz: the sprung mass's hump and the damping of its
 mode by a modal fit (`rig.identification`), and the dominant peak's damping the same way.
 
