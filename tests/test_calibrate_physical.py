@@ -52,7 +52,7 @@ def test_at_a_vanishing_level_it_is_the_physical_models_stuck_twin(calibrate, ca
 def test_a_level_that_lifts_the_tire_is_not_a_test_to_fit_at(calibrate, cal):
     gentle = calibrate.evaluate(cal, calibrate.PHYSICAL_FIT_LEVEL_N)
     assert gentle["lift_off"] == 0.0  # the default level is one the tire carries
-    hard = calibrate.evaluate(cal, 5.0)  # past the ringing tire's ceiling (about 4.3 N)
+    hard = calibrate.evaluate(cal, 5.0)  # past the ringing tire's ceiling (dissipation.py lift_off)
     assert hard["lift_off"] > 0.0
     # the penalty comes on top of the misses
     assert calibrate.vertical_cost(hard) >= calibrate.INVALID_TEST_COST + hard["lift_off"]

@@ -209,8 +209,8 @@ def test_a_lines_friction_loss_is_what_the_time_domain_dissipates(built):
 def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     """`experiments/investigations/dissipation.py` runs and reports, for each model and bearing
     count, the stuck modes and the lines at each level with shares that sum to one; the
-    stand-in's level changes nothing (its bearing holds), the physical model's does; the
-    lift-off ceilings, the tilt scan, the 10-20 Hz modes at level and issue 28's first two
+    stand-in's level changes nothing (its bearing holds), the physical model's does with one
+    bearing (with two, held, it hardly does: not asserted); the lift-off ceilings, the tilt scan, the 10-20 Hz modes at level and issue 28's first two
     Done-when lines at the stated level."""
     import json
 
@@ -244,8 +244,8 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         assert h == sorted(h, reverse=True) and h[0] - h[-1] > 1.0
     assert max(abs(a - b) for a, b in zip(*humps.values())) < 0.5
     # the 10-20 Hz modes: at a gentle level two bearings hold the plate, so friction takes no
-    # part in their loss; at the stated level, with one, friction takes part in the loss of the
-    # mode that moves the plate most
+    # part in their loss; at the stated level, with one, friction takes a large part of the loss
+    # of at least one of them
     band = summary["band_modes"]
     stated = f"{STATED_LEVEL_N:g}_n"
     assert band[f"bearings_2/{stated}"] and band[f"bearings_1/{stated}"]

@@ -50,8 +50,7 @@ def test_the_sliding_suspension_alone_reaches_the_level_past_the_coils_jump(buil
     """Physical dissipation at 5 N: on the suspension alone's 3.6 Hz line the seal breaks away
     and the corner bounces on its coil, so the load cell's force per drive jumps (the
     proportional correction, from 7 to 38 N, took the armature out of its stroke); the
-    controller's limited, bracketed steps find the level inside the stroke. (Between about 2
-    and 4 N the line has no steady state at its level: the jump straddles it.)"""
+    controller's limited, bracketed steps find the level inside the stroke."""
     m = built("suspension_only", support="stinger", stinger="short", dissipation="physical")
     exc = SteppedSine(3.6, 3.6, 0.1, PAST_THE_JUMP_N, at_limit="hold")
     with warnings.catch_warnings():

@@ -900,7 +900,7 @@ def main(argv=None) -> int:
             print(f"stage 1: {tire} tire Maxwell branch ...", flush=True)
             cal, summary[f"tire_{tire}"] = fit_tire(cal, tire, omega_tau)
         cal = refitted(cal, "stage 1")
-    elif physical and args.tires_only:
+    elif physical and args.tires_only and not args.report_only:
         for tire in ("stock", "soft"):
             print(f"stage 1 physical: {tire} ringing tire ...", flush=True)
             cal, summary[f"tire_{tire}"] = fit_ringing_tire(cal, tire)

@@ -452,9 +452,11 @@ def at_levels(
     return out
 
 
-#: The stated level the at-level search fits at (N of coil drive), chosen with a margin below the
-#: largest drive the ringing tire carries on the road plate near its peak (above it a test stops:
-#: `rig.measure.readout.check_tire_on_road`); the seed does not print its level.
+#: The level the at-level search fits at (N of coil drive, open loop), chosen when the ringing
+#: tire had the seed model's 2 % loss, with a margin below the largest drive it then carried on the
+#: road plate near its peak (about 1.75 N; above it a test stops:
+#: `rig.measure.readout.check_tire_on_road`). It is this investigation's own, not the studies'
+#: stated level (`rig.study.measure.STATED_LEVEL_N`, load cell, force control).
 STATED_LEVEL_N = 0.8
 #: The line whose friction amplitudes the at-level modes are taken at: the triplet's middle.
 MODE_LINE_HZ = ARM_PEAKS_HZ[1]

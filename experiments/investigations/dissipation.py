@@ -27,14 +27,16 @@ stinger, one and two bearings:
   hysteresis (the seed's triplet stays with two bearings and is sharp, so its modes cannot be
   ones the friction damps).
 
-* issue 28's first two Done-when lines on the physical model at the stated level
-  (`rig.study.measure.STATED_LEVEL_N`, load cell, force control; `done_when`): with one
-  bearing, the first vertical mode on its line (frequency, damping ratio, the share of its
-  line's loss in friction hysteresis) and the level's change of the car in 6-12 Hz
-  (`LEVEL_CHANGE_N`); with two, the bearing's largest amplitude over its presliding distance
-  on the first mode's lines (5-13 Hz) and on any line, and how far the sprung mass's 5-13 Hz
-  response drops; the dominant peak's mode on its line and
-  the first mode's damping over it; the tires alone's peaks and their half-power damping.
+* issue 28's first two Done-when lines on the physical model under force control (`done_when`):
+  at the stated level (`rig.study.measure.STATED_LEVEL_N`, load cell), with one bearing, the
+  first vertical mode on its line (frequency, damping ratio, the share of its line's loss in
+  friction hysteresis); the car's change in 6-12 Hz between the two levels `LEVEL_CHANGE_N`;
+  with two bearings, the bearing's largest amplitude over its presliding distance on the first
+  mode's lines (5-13 Hz) and on any line, and how far the sprung mass's 5-13 Hz response drops;
+  the dominant peak's mode (the one nearest the hub's top line) and the first mode's damping
+  over its; the tires alone's peaks and their half-power damping; the first vertical mode at each
+  of `SCAN_LEVELS_N` (`first_mode_by_level_one_bearing`); and the suspension alone's lines
+  without a steady state at the stated level (`suspension_alone_at_level`).
 
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
 `tests/test_quasilinear.py` and `tests/test_energy.py`.
@@ -72,8 +74,9 @@ from rig.study.report import Curve, bode_figure, write_summary
 
 MODELS = ("stand_in", "physical")
 BEARINGS = (1, 2)
-#: Shaker coil drive levels (N): a gentle test, the tenfold one, and the level the physical
-#: dissipation is fitted at (`rig.study.measure.STATED_LEVEL_N`).
+#: Shaker coil drive levels (N, open loop): a gentle test, the tenfold one, and the stated
+#: level's number (`rig.study.measure.STATED_LEVEL_N` is load-cell force, force-controlled, in
+#: `done_when`; near the first hump the load cell reads within a fifth of the coil's force).
 LEVELS_N = (0.2, 2.0, STATED_LEVEL_N)
 AXIS_HZ = np.arange(3.0, 65.0, 0.05)
 FIRST_BAND_HZ = (5.0, 13.0)
@@ -172,7 +175,7 @@ def evaluate_model(dissipation: str, bearings: int) -> tuple[dict, list]:
     band = (f >= LEVEL_BAND_HZ[0]) & (f <= LEVEL_BAND_HZ[1])
     lo, hi = responses[LEVELS_N[0]], responses[LEVELS_N[-1]]
     entry["level_change_6_12_hz_db"] = {
-        name: round(float(np.max(np.abs(20 * np.log10(np.abs(a[band] / b[band]))))), 3)
+        name: _largest_db_change(a[band], b[band])
         for name, a, b in (("hub", hi[0], lo[0]), ("sprung", hi[1], lo[1]))
     }
     return entry, curves
@@ -298,13 +301,53 @@ def _nearest(modes, line: float):
     return int(np.argmin(np.abs(modes.frequency_hz - line)))
 
 
+def _slide_dof(m) -> int:
+    """The bearing's slide in the tangent space (the first vertical mode moves it most)."""
+    return int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")])
+
+
+def _largest_db_change(a: np.ndarray, b: np.ndarray) -> float:
+    """The largest dB difference between two responses on the same lines."""
+    return round(float(np.max(np.abs(20 * np.log10(np.abs(a / b))))), 3)
+
+
+def _first_mode_on_its_line(m, q, hump_hz: float, data) -> tuple[dict, float]:
+    """The quasi-linear mode in `FIRST_BAND_HZ` that moves the bearing's slide most, followed
+    from the hump's line to its own (`mode_on_its_line`): its frequency, damping, whether it
+    settled there and its line's friction hysteresis share; and that line (Hz)."""
+    slide = _slide_dof(m)
+    modes, k, line, settled = mode_on_its_line(
+        m, q, hump_hz, lambda mo, ln: mo.most_moving(slide, *FIRST_BAND_HZ), data=data
+    )
+    if k is None:
+        return {}, line
+    return {
+        "frequency_hz": round(float(modes.frequency_hz[k]), 2),
+        "damping_ratio": round(float(modes.damping_ratio[k]), 4),
+        "on_its_line": settled,
+        "hysteresis_share": round(budget_on_line(m, q, line).hysteresis_share, 3),
+    }, line
+
+
+def _runs_hz(lines_hz: np.ndarray, flagged: np.ndarray) -> list[list[float]]:
+    """The contiguous runs of flagged lines, each as [first, last] (Hz)."""
+    runs, start = [], None
+    for i, on in enumerate(flagged):
+        if on and start is None:
+            start = i
+        if start is not None and (not on or i == flagged.size - 1):
+            end = i if on else i - 1
+            runs.append([round(float(lines_hz[start]), 2), round(float(lines_hz[end]), 2)])
+            start = None
+    return runs
+
+
 def first_mode_by_level() -> dict:
     """The one-bearing car's first vertical mode on its line at each of `SCAN_LEVELS_N` (force
     control): where the bearing starts to slide, the mode leaves the tilt's frequency and falls
     towards the seed's 9 Hz, its damping and its friction share rising."""
     m = rig.build("assembled", stinger="short", dissipation="physical")
     d = settled_data(m)
-    slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
     presliding = iwan_in(m, BEARING_IWAN).presliding_m
     f = AXIS_HZ
     first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
@@ -315,14 +358,12 @@ def first_mode_by_level() -> dict:
         )
         sprung = q.frf.response("sprung:z", "hub:z")
         hump = float(f[first][np.argmax(np.abs(sprung[first]))])
-        modes, k, line, settled = mode_on_its_line(
-            m, q, hump, lambda mo, ln: mo.most_moving(slide, *FIRST_BAND_HZ), data=d
-        )
+        mode, _ = _first_mode_on_its_line(m, q, hump, d)
         out[f"{level:g}"] = {
             "hump_hz": round(hump, 2),
-            "frequency_hz": None if k is None else round(float(modes.frequency_hz[k]), 2),
-            "damping_ratio": None if k is None else round(float(modes.damping_ratio[k]), 4),
-            "hysteresis_share": round(budget_on_line(m, q, line).hysteresis_share, 3),
+            "frequency_hz": mode.get("frequency_hz"),
+            "damping_ratio": mode.get("damping_ratio"),
+            "hysteresis_share": mode.get("hysteresis_share"),
             "bearing_amplitude_over_presliding": round(
                 float(q.amplitude_m["bearing/iwan"][first].max() / presliding), 3
             ),
@@ -333,20 +374,18 @@ def first_mode_by_level() -> dict:
 
 def suspension_alone_at_level() -> dict:
     """The suspension alone on the stinger (physical, force control) at the stated level: the
-    lines without a steady state at that load-cell force (the seal's breakaway makes the force
-    per drive jump), which a test of it at this level would meet."""
+    lines on which the force-controlled quasi-linear twin finds no steady state at that
+    load-cell force (the seal's breakaway makes the force per drive jump), as runs of lines,
+    which a test of it at this level would meet."""
     m = rig.build("suspension_only", support="stinger", stinger="short", dissipation="physical")
     q = quasilinear_frf(
         m, level_n=STATED_LEVEL_N, frequency_hz=SCAN_AXIS_HZ, outputs=["hub:z"], control="force"
     )
-    bad = SCAN_AXIS_HZ[~q.converged]
     return {
         "level_n": STATED_LEVEL_N,
         "lines": int(SCAN_AXIS_HZ.size),
-        "lines_without_steady_state": int(bad.size),
-        "their_range_hz": [round(float(bad.min()), 2), round(float(bad.max()), 2)]
-        if bad.size
-        else None,
+        "lines_without_steady_state": int((~q.converged).sum()),
+        "their_runs_hz": _runs_hz(SCAN_AXIS_HZ, ~q.converged),
     }
 
 
@@ -362,7 +401,6 @@ def done_when() -> dict:
     for bearings in BEARINGS:
         m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
         d = settled_data(m)
-        slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
         tests = {
             level: quasilinear_frf(
                 m, level_n=level, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
@@ -375,21 +413,8 @@ def done_when() -> dict:
         lo, hi = (tests[level].frf for level in LEVEL_CHANGE_N)
         entry: dict = {
             "level_change_6_12_hz_db": {
-                o.split(":")[0]: round(
-                    float(
-                        np.max(
-                            np.abs(
-                                20
-                                * np.log10(
-                                    np.abs(
-                                        hi.response(o, "hub:z")[band]
-                                        / lo.response(o, "hub:z")[band]
-                                    )
-                                )
-                            )
-                        )
-                    ),
-                    3,
+                o.split(":")[0]: _largest_db_change(
+                    hi.response(o, "hub:z")[band], lo.response(o, "hub:z")[band]
                 )
                 for o in OUTPUTS
             },
@@ -404,16 +429,9 @@ def done_when() -> dict:
             "max_on_hz": round(float(f[np.argmax(amplitude)]), 2),
         }
         hump = float(f[first][np.argmax(np.abs(sprung[first]))])
-        modes, k, line, settled = mode_on_its_line(
-            m, q, hump, lambda mo, ln, dof=slide: mo.most_moving(dof, *FIRST_BAND_HZ), data=d
-        )
-        if k is not None:
-            entry["first_mode"] = {
-                "frequency_hz": round(float(modes.frequency_hz[k]), 2),
-                "damping_ratio": round(float(modes.damping_ratio[k]), 4),
-                "on_its_line": settled,
-                "hysteresis_share": round(budget_on_line(m, q, line).hysteresis_share, 3),
-            }
+        mode, _ = _first_mode_on_its_line(m, q, hump, d)
+        if mode:
+            entry["first_mode"] = mode
         top = float(f[dominant][np.argmax(np.abs(hub[dominant]))])
         modes, k, line, settled = mode_on_its_line(m, q, top, _nearest, data=d)
         entry["dominant_mode"] = {
@@ -480,7 +498,7 @@ def report_rows(summary: dict) -> list[tuple]:
         for level, e in entry["levels"].items():
             rows.append(
                 (
-                    f"{key}: {level} N, first hump",
+                    f"{key}: {level} N coil drive, first hump",
                     "~9 Hz, heavily damped (one bearing); gone with two",
                     f"{e['first_hump_hz']} Hz"
                     + (
@@ -493,7 +511,7 @@ def report_rows(summary: dict) -> list[tuple]:
             )
             rows.append(
                 (
-                    f"{key}: {level} N, top peak",
+                    f"{key}: {level} N coil drive, top peak",
                     "near 45 Hz, considerably less damped",
                     f"{e['top_peak_hz']} Hz, {e['top_peak_db']} dB",
                     f"loss {e['top_peak_loss']}",
@@ -599,11 +617,11 @@ def report_rows(summary: dict) -> list[tuple]:
                 "-",
                 f"{sa['lines_without_steady_state']} of {sa['lines']} lines without a steady state"
                 + (
-                    f" in {sa['their_range_hz'][0]}-{sa['their_range_hz'][1]} Hz"
-                    if sa["their_range_hz"]
+                    " in " + ", ".join(f"{lo:g}-{hi:g} Hz" for lo, hi in sa["their_runs_hz"])
+                    if sa["their_runs_hz"]
                     else ""
                 ),
-                "force control",
+                "force control, quasi-linear",
             )
         )
         for tire, e in w["tires_alone"].items():

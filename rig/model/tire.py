@@ -43,8 +43,9 @@ WHEEL_ASSEMBLY_MASS_KG = 0.643  # wheel and tire 0.641 + two 1 g foam nodes (tir
 #: c = 2 zeta m omega at the target peak, m the wheel's mass): a loss factor of 0.2, a flexible
 #: polyurethane foam's (0.1-0.3 in 10-100 Hz) under a rubber tread. The seed gives no loss for
 #: its foam; its own two-mass model assumed 2 % (§4.2), with which the tire's road force swings
-#: past its static load at about 1.4 N of load-cell force, below the level at which the single
-#: bearing slides (`experiments/investigations/dissipation.py`, ``lift_off``).
+#: past its static load at about 1.4 N of load-cell force, below the levels at which the car's
+#: first vertical mode comes down to the seed's 9 Hz (`experiments/investigations/dissipation.py`,
+#: ``lift_off`` and ``done_when``).
 RINGING_TIRE_DAMPING_RATIO = 0.10
 
 

@@ -77,13 +77,13 @@ METHODS = ("shaker", "linear")
 DEFAULT_LEVEL_N = 1.0
 #: The level (N of load-cell force) the physical dissipation (``dissipation="physical"``) is
 #: measured and fitted at. The seed does not print its level; its heavily damped 9 Hz hump needs
-#: the single bearing sliding, which under force control sets in from about 2 N (at a few tenths
-#: of a newton the plate stays in its presliding and rings lightly damped above 9 Hz). The ringing
-#: tire must carry it: with its foam's loss (`experiments/calibration/calibrate.py`
-#: ``RINGING_TIRE_DAMPING_RATIO``) its road force swings past its static load only above about
-#: 4 N, near its peak (`experiments/investigations/dissipation.py`, ``lift_off``). 3 N sits
-#: between, inside the load cell's 100 lbf range and the coil's rating; a wire drive must still
-#: stay below the wire's pretension (about 3 N), so the wire's tests need a lower one.
+#: the single bearing sliding far enough: under force control the first vertical mode stays at the
+#: bearing's tilt, above 12 Hz, up to about 1 N and comes down to about 9 Hz only from 2.5-3 N
+#: (`experiments/investigations/dissipation.py`, ``done_when``). The ringing tire must carry it:
+#: with its foam's loss (`rig.model.tire.RINGING_TIRE_DAMPING_RATIO`) its road force swings past
+#: its static load only above about 4 N, near its peak (``lift_off``). 3 N sits between, inside
+#: the load cell's 100 lbf range and the coil's rating; a wire drive is held below the wire's
+#: pretension (about 3 N) on the lines it would slacken (`rig.measure.limits`).
 STATED_LEVEL_N = 3.0
 
 
@@ -123,7 +123,8 @@ class Measurement:
     """How a study's FRFs are obtained (``method`` one of `METHODS`), and at what settings."""
 
     method: str = "shaker"
-    #: None: the dissipation's own level (`default_level_n`).
+    #: None: the dissipation's own level (`default_level_n`), resolved when the Measurement is
+    #: made: `dataclasses.replace` with another dissipation keeps it unless given level_n=None.
     level_n: float | None = None
     df_hz: float = DEFAULT_MEASURED_DF_HZ
     full_interface_df_hz: float = DEFAULT_FULL_INTERFACE_DF_HZ
