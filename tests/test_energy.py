@@ -264,6 +264,19 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     for tire, e in done["tires_alone"].items():
         assert e["peak_hz"] == pytest.approx(TIRE_ALONE_HZ[tire], rel=0.03)
         assert e["over_valley_db"] > 15.0
+    # a firmer seal shows more of the band at the hub at the stated level, but then the seal
+    # holds on the first mode's lines and that mode is no longer the heavily damped one
+    seal = summary["band_peaks_by_seal_breakaway"]
+    one_bearing = [v for k, v in seal.items() if k.endswith("/bearings_1")]
+
+    def band_count(e):
+        return sum(10.0 <= x <= 20.0 for x in e["hub_peaks_hz"])
+
+    committed = seal[f"{seal['committed_n']:g}_n/bearings_1"]
+    assert max(band_count(e) for e in one_bearing) >= 3 > band_count(committed)
+    for e in one_bearing:
+        if band_count(e) >= 3:
+            assert e["first_mode"]["damping_ratio"] < 0.1
     assert (tmp_path / "report.md").exists()
 
 

@@ -38,6 +38,9 @@ stinger, one and two bearings:
   of `SCAN_LEVELS_N` (`first_mode_by_level_one_bearing`); and the suspension alone's lines
   without a steady state at the stated level (`suspension_alone_at_level`).
 
+* how much of the 10-20 Hz band the hub shows at the stated level as the seal's breakaway varies
+  (`band_peaks_by_seal_breakaway`), one and two bearings.
+
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
 `tests/test_quasilinear.py` and `tests/test_energy.py`.
 
@@ -96,6 +99,8 @@ PEAK_BAND_HZ = (5.0, 25.0)
 #: `band_modes`: the band, and the load-cell force levels (N, force control).
 BAND_HZ = (10.0, 20.0)
 BAND_LEVELS_N = (0.2, STATED_LEVEL_N)
+#: The seal's breakaway forces (N; the committed one first) of `band_peaks_by_seal_breakaway`.
+SEAL_BREAKAWAYS_N = (0.8, 1.5, 2.5, 4.0)
 #: The load-cell levels (N) of the first vertical mode's scan (`first_mode_by_level`).
 SCAN_LEVELS_N = (0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
 #: The two load-cell levels (N) whose FRFs issue 28's level change compares in 6-12 Hz.
@@ -342,6 +347,52 @@ def _runs_hz(lines_hz: np.ndarray, flagged: np.ndarray) -> list[list[float]]:
     return runs
 
 
+def band_peaks_by_seal_breakaway() -> dict:
+    """The physical car's hub peaks in `PEAK_BAND_HZ` and first vertical mode at the stated
+    level (force control), one and two bearings, with the emptied shock's seal breaking away at
+    each of `SEAL_BREAKAWAYS_N`, the rest as committed: how much of the car's 10-20 Hz modes the
+    hub shows at level depends on how far the seal slides (the seal's breakaway is a stage-2
+    parameter of the physical fit)."""
+    cal = rig.Calibration.load(calibration_path())
+    key = ("seal_friction", "breakaway_n")
+    f = SCAN_AXIS_HZ
+    first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
+    out: dict = {"committed_n": cal.value(*key)}
+    for breakaway in SEAL_BREAKAWAYS_N:
+        for bearings in BEARINGS:
+            m = rig.build(
+                "assembled",
+                calibration=cal.replace({key: breakaway}),
+                stinger="short",
+                bearings=bearings,
+                dissipation="physical",
+            )
+            d = settled_data(m)
+            q = quasilinear_frf(
+                m, level_n=STATED_LEVEL_N, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
+            )
+            hub, sprung = (q.frf.response(o, "hub:z") for o in OUTPUTS)
+            mode, _ = _first_mode_on_its_line(
+                m, q, float(f[first][np.argmax(np.abs(sprung[first]))]), d
+            )
+            out[f"{breakaway:g}_n/bearings_{bearings}"] = {
+                "hub_peaks_hz": [
+                    round(p.frequency_hz, 2)
+                    for p in find_peaks(
+                        f,
+                        hub,
+                        f_min=PEAK_BAND_HZ[0],
+                        f_max=PEAK_BAND_HZ[1],
+                        min_prominence_db=PEAK_PROMINENCE_DB,
+                    )
+                ],
+                "first_mode": mode,
+                "lifts_tire": bool(q.lifts_tire().any()),
+                "unconverged_lines": int((~q.converged).sum()),
+            }
+    return out
+
+
 def first_mode_by_level() -> dict:
     """The one-bearing car's first vertical mode on its line at each of `SCAN_LEVELS_N` (force
     control): where the bearing starts to slide, the mode leaves the tilt's frequency and falls
@@ -561,6 +612,21 @@ def report_rows(summary: dict) -> list[tuple]:
                     f"loss {e['loss']}",
                 )
             )
+    for key, e in summary.get("band_peaks_by_seal_breakaway", {}).items():
+        if not isinstance(e, dict):
+            continue
+        breakaway, bearings = key.split("/")
+        fm = e["first_mode"]
+        rows.append(
+            (
+                f"physical, {STATED_LEVEL_N:g} N load cell, seal breakaway {breakaway.removesuffix('_n')} N, "
+                f"{bearings.replace('_', ' ')}: hub peaks 5-25 Hz",
+                f"{', '.join(map(str, ARM_PEAKS_HZ))} Hz; first mode ~9 Hz",
+                f"{e['hub_peaks_hz']}; first mode {fm.get('frequency_hz')} Hz, zeta {fm.get('damping_ratio')}",
+                ("the tire lifts; " if e["lifts_tire"] else "")
+                + f"{e['unconverged_lines']} lines unconverged",
+            )
+        )
     w = summary.get("done_when")
     if w:
         one, two = w["bearings_1"], w["bearings_2"]
@@ -649,6 +715,8 @@ def main(argv=None) -> int:
     summary["band_modes"] = band_modes()
     print("issue 28's Done-when at the stated level ...", flush=True)
     summary["done_when"] = done_when()
+    print("band peaks by the seal's breakaway ...", flush=True)
+    summary["band_peaks_by_seal_breakaway"] = band_peaks_by_seal_breakaway()
     for key, (_, curves) in results.items():
         bode_figure(
             args.out / f"{key.replace('/', '_')}.png",
