@@ -264,8 +264,9 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     for tire, e in done["tires_alone"].items():
         assert e["peak_hz"] == pytest.approx(TIRE_ALONE_HZ[tire], rel=0.03)
         assert e["over_valley_db"] > 15.0
-    # a firmer seal shows more of the band at the hub at the stated level, but then the seal
-    # holds on the first mode's lines and that mode is no longer the heavily damped one
+    # a seal that breaks away harder (and is stiffer stuck) shows more of the band at the hub at
+    # the stated level, with one bearing three peaks, but then the first vertical mode is no
+    # longer near the seed's 9 Hz; every such test valid (tire on the road, every line settled)
     seal = summary["band_peaks_by_seal_breakaway"]
     one_bearing = [v for k, v in seal.items() if k.endswith("/bearings_1")]
 
@@ -275,8 +276,9 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
     committed = seal[f"{seal['committed_n']:g}_n/bearings_1"]
     assert max(band_count(e) for e in one_bearing) >= 3 > band_count(committed)
     for e in one_bearing:
+        assert not e["lifts_tire"] and e["unconverged_lines"] == 0
         if band_count(e) >= 3:
-            assert e["first_mode"]["damping_ratio"] < 0.1
+            assert abs(e["first_mode"]["frequency_hz"] / FIRST_VERTICAL_HZ - 1) > 0.1
     assert (tmp_path / "report.md").exists()
 
 

@@ -68,6 +68,7 @@ from rig.measure.quasilinear import (
 )
 from rig.model.bearing import BEARING_IWAN
 from rig.model.build import settled_data
+from rig.model.corner import SEAL_IWAN
 from rig.model.friction import iwan_in
 from rig.resources import calibration_path
 from rig.seed import ARM_PEAKS_HZ, TIRE_ALONE_HZ
@@ -99,8 +100,8 @@ PEAK_BAND_HZ = (5.0, 25.0)
 #: `band_modes`: the band, and the load-cell force levels (N, force control).
 BAND_HZ = (10.0, 20.0)
 BAND_LEVELS_N = (0.2, STATED_LEVEL_N)
-#: The seal's breakaway forces (N; the committed one first) of `band_peaks_by_seal_breakaway`.
-SEAL_BREAKAWAYS_N = (0.8, 1.5, 2.5, 4.0)
+#: Factors on the committed seal breakaway force of `band_peaks_by_seal_breakaway` (1 first).
+SEAL_BREAKAWAY_FACTORS = (1.0, 2.0, 3.0, 5.0)
 #: The load-cell levels (N) of the first vertical mode's scan (`first_mode_by_level`).
 SCAN_LEVELS_N = (0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
 #: The two load-cell levels (N) whose FRFs issue 28's level change compares in 6-12 Hz.
@@ -350,15 +351,18 @@ def _runs_hz(lines_hz: np.ndarray, flagged: np.ndarray) -> list[list[float]]:
 def band_peaks_by_seal_breakaway() -> dict:
     """The physical car's hub peaks in `PEAK_BAND_HZ` and first vertical mode at the stated
     level (force control), one and two bearings, with the emptied shock's seal breaking away at
-    each of `SEAL_BREAKAWAYS_N`, the rest as committed: how much of the car's 10-20 Hz modes the
-    hub shows at level depends on how far the seal slides (the seal's breakaway is a stage-2
-    parameter of the physical fit)."""
+    `SEAL_BREAKAWAY_FACTORS` times its committed force, the rest as committed (its presliding
+    distance too, so a seal that breaks away harder is also stiffer stuck): how much of the
+    car's 10-20 Hz modes the hub shows at level depends on the seal (a stage-2 parameter of the
+    physical fit). With each, how far the seal and the bearing move on the first mode's lines,
+    over their presliding distances."""
     cal = rig.Calibration.load(calibration_path())
     key = ("seal_friction", "breakaway_n")
     f = SCAN_AXIS_HZ
     first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
-    out: dict = {"committed_n": cal.value(*key)}
-    for breakaway in SEAL_BREAKAWAYS_N:
+    committed = cal.value(*key)
+    out: dict = {"committed_n": committed}
+    for breakaway in (round(factor * committed, 6) for factor in SEAL_BREAKAWAY_FACTORS):
         for bearings in BEARINGS:
             m = rig.build(
                 "assembled",
@@ -387,6 +391,14 @@ def band_peaks_by_seal_breakaway() -> dict:
                     )
                 ],
                 "first_mode": mode,
+                "first_band_amplitude_over_presliding": {
+                    name: round(
+                        float(q.amplitude_m[prefix.rstrip("_")][first].max())
+                        / iwan_in(m, prefix).presliding_m,
+                        3,
+                    )
+                    for name, prefix in (("seal", SEAL_IWAN), ("bearing", BEARING_IWAN))
+                },
                 "lifts_tire": bool(q.lifts_tire().any()),
                 "unconverged_lines": int((~q.converged).sum()),
             }
@@ -622,7 +634,10 @@ def report_rows(summary: dict) -> list[tuple]:
                 f"physical, {STATED_LEVEL_N:g} N load cell, seal breakaway {breakaway.removesuffix('_n')} N, "
                 f"{bearings.replace('_', ' ')}: hub peaks 5-25 Hz",
                 f"{', '.join(map(str, ARM_PEAKS_HZ))} Hz; first mode ~9 Hz",
-                f"{e['hub_peaks_hz']}; first mode {fm.get('frequency_hz')} Hz, zeta {fm.get('damping_ratio')}",
+                f"{e['hub_peaks_hz']}; first mode {fm.get('frequency_hz')} Hz, zeta {fm.get('damping_ratio')}; "
+                "on its lines the seal moves "
+                f"{e['first_band_amplitude_over_presliding']['seal']} x, the bearing "
+                f"{e['first_band_amplitude_over_presliding']['bearing']} x their presliding distances",
                 ("the tire lifts; " if e["lifts_tire"] else "")
                 + f"{e['unconverged_lines']} lines unconverged",
             )
