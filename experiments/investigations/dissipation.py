@@ -134,8 +134,7 @@ def sliding_mode(m, level: float, line_hz: float) -> dict:
     hump's line that moves the plate's slide most in `FIRST_BAND_HZ`: the friction-damped first
     vertical mode's frequency and damping at this level."""
     modes = quasilinear_modes(m, level_n=level, frequency_hz=line_hz)
-    slide = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "bearing")]
-    k = modes.most_moving(slide, *FIRST_BAND_HZ)
+    k = modes.most_moving(_slide_dof(m), *FIRST_BAND_HZ)
     if k is None:
         return {}
     return {
