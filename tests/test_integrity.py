@@ -28,6 +28,7 @@ from rig.io.store import (
     write_checkpoint,
     write_frfs,
 )
+from rig.model.fixtures import WIRE_PRETENSION_N
 from rig.model.options import resolve_options
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "experiments" / "design" / "example_sweep.toml"
@@ -412,7 +413,7 @@ def test_the_help_states_the_hardware_limits(capsys):
     assert (
         "445 N rating" in text
         and "+/-12.7 mm stroke" in text
-        and "3 N on the assembled car" in text
+        and f"{WIRE_PRETENSION_N:g} N on the assembled car" in text
     )
 
 
@@ -435,7 +436,7 @@ def test_a_slack_wire_and_the_stroke_are_predicted_before_the_first_step(
     err = capsys.readouterr().err
     assert re.search(
         r"the wire would go slack on the (40|45|50) Hz line at --level 30 N: its tension would swing by [\d.]+ N about "
-        r"its 3.00 N pretension \(predicted by the stuck linearisation\); lower the level to at most [\d.]+ N",
+        rf"its {WIRE_PRETENSION_N:.2f} N pretension \(predicted by the stuck linearisation\); lower the level to at most [\d.]+ N",
         err,
     ), err
     assert (

@@ -466,7 +466,7 @@ def test_measured_hub_z_is_per_upward_force_whatever_pulls_or_pushes(built):
     from rig.measure.linear import measured_hub_z
 
     f = [2.0]
-    # (excitation, bound on |measured / ideal - 1|): on the car the wire's 3 N pretension adds to
+    # (excitation, bound on |measured / ideal - 1|): on the car the wire's pretension adds to
     # the tire's load and moves its static point across a ramp of the static curve, so only the
     # sign and the rough size are the same there.
     for config, options, cases in (

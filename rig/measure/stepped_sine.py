@@ -42,7 +42,6 @@ from ..errors import ConfigError, DivergenceError, InvalidTestError
 from ..io.store import read_checkpoint, write_checkpoint
 from ..model.build import settled_data
 from ..model.fixtures import SHAKER_FORCE_RATING_N
-from ..model.friction import tendon_jacobian
 from ..progress import Progress
 from .control import next_drive
 from .estimation import sine_fit, sine_power_fraction
@@ -82,6 +81,8 @@ DIAGNOSTICS = (
 DRIVE_PREDICTION_ITERATIONS = 8
 #: Iterations of a held line's capacity on its quasi-linear response (`_Plan._held_capacity`).
 HOLD_ITERATIONS = 8
+#: Phases of a line's predicted cycle at which a held line's wire length is evaluated.
+WIRE_CYCLE_SAMPLES = 24
 #: A mode counts for the settling decay if it is at least this coupled to the test's input and
 #: outputs (relative to the most coupled mode); modes the drive cannot excite (a free wheel's
 #: neutral roll, by symmetry) do not hold a line back.
@@ -337,21 +338,23 @@ class _Plan:
         (`drive_capacity_n`, by the stuck linearisation). With friction elements a sliding
         element lets the armature and the wire swing further than stuck (the bare plate slides
         on its bearing), so each line's capacity is found again on its quasi-linear response at
-        that capacity itself (the controller may raise the drive to it), until it fits."""
+        that capacity itself (the controller may raise the drive to it), until it fits. The
+        wire's shortening is its length over that cycle (`_wire_shortening`): a hub swinging
+        far sideways shortens it by the geometry too, which its first-order row does not see."""
         m = self.model
         cap = HOLD_MARGIN * drive_capacity_n(m, self.excitation)
         if not loops.names:
             return cap
-        travel = []  # (the state's row of each limited element, the swing it may take)
+        travel = []  # (what a steady state's amplitude swings the limited element by, its room)
         for name, room in travel_room(m, d0).items():
-            row = np.zeros(ss.A.shape[0])
             if name == "armature":
-                arm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
-                row[m.jnt_dofadr[arm]] = 1.0
+                arm = m.jnt_dofadr[
+                    mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
+                ]
+                travel.append((lambda x, arm=arm: abs(x[arm]), room))
             else:
                 wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-                row[: m.nv] = tendon_jacobian(m, d0, wire)
-            travel.append((row, room))
+                travel.append((lambda x, wire=wire: self._wire_shortening(d0, wire, x), room))
         for k, f in enumerate(self.excitation.frequency_hz):
             for _ in range(
                 HOLD_ITERATIONS
@@ -360,12 +363,28 @@ class _Plan:
                 x = self._line_response(ss, loops, f, drive)
                 room = min(
                     [SHAKER_FORCE_RATING_N]
-                    + [r * drive / max(abs(row @ x), 1e-300) for row, r in travel]
+                    + [r * drive / max(swing(x), 1e-300) for swing, r in travel]
                 )
                 if drive <= HOLD_MARGIN * room * (1 + 1e-9):
                     break
                 cap[k] = HOLD_MARGIN * room
         return cap
+
+    def _wire_shortening(self, d0, wire: int, x: np.ndarray) -> float:
+        """How far below its settled length (m) the wire's length falls over the cycle of a
+        steady state's complex amplitude ``x`` (`WIRE_CYCLE_SAMPLES` phases, each pose the
+        settled one moved by ``Re(x e^(j phase))``, as a line's warm start places it)."""
+        m, nv = self.model, self.model.nv
+        work = mujoco.MjData(m)
+        lengths = []
+        for phase in np.linspace(0.0, 2 * np.pi, WIRE_CYCLE_SAMPLES, endpoint=False):
+            work.qpos[:] = d0.qpos
+            mujoco.mj_integratePos(m, work.qpos, (x[:nv] * np.exp(1j * phase)).real, 1.0)
+            mujoco.mj_kinematics(m, work)
+            mujoco.mj_comPos(m, work)
+            mujoco.mj_tendon(m, work)
+            lengths.append(work.ten_length[wire])
+        return max(0.0, float(d0.ten_length[wire] - min(lengths)))
 
     def _check_tire_predicted(self, ss, d0, steady: list[np.ndarray], label: str) -> None:
         """`InvalidTestError` before the first step if a line's steady state at its first drive

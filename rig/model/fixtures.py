@@ -46,8 +46,14 @@ __all__ = [
     "DEAD_LOAD_AXLE_ARM_M",
 ]
 
-#: Pretension that keeps the wire taut when it excites the assembled car (chosen: 3 N).
-WIRE_PRETENSION_N = 3.0
+#: Pretension that keeps the wire taut when it excites the car or the suspension alone (N,
+#: chosen). The wire's tension is the load-cell force, so a drive of amplitude A about a
+#: pretension P leaves it slack once A > P. Twice the stated level (3 N,
+#: `rig.study.measure.STATED_LEVEL_N`) leaves half the pretension for what a line's start and
+#: the harmonics of sliding friction add (with 3 N, the level itself, the spring-supported
+#: suspension's 19.3 Hz line went slack in its first cycle). It bears on the tire too (the
+#: wire-driven car's tire load; `rig.matched_preload_n`).
+WIRE_PRETENSION_N = 6.0
 SHAKER_BELOW_ROAD_M = 0.30
 SHAKER_ABOVE_HUB_M = 0.30
 #: The VTS VG-100's ratings (the maker's published figures for the VG-100, quoted, not checked

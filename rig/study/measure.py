@@ -71,9 +71,9 @@ __all__ = [
 
 METHODS = ("shaker", "linear")
 #: The stepped sine's force amplitude (N) the studies measure at. The seed does not state its
-#: drive level. 1 N is well inside what the hardware carries: the wire's pretension (about 3 N
-#: here; a larger drive slackens it), the load cell's 100 lbf range, a small shaker's rating;
-#: and far above the load cell's noise floor (about 4 mN).
+#: drive level. 1 N is well inside what the hardware carries: the wire's pretension (6 N,
+#: `rig.model.fixtures.WIRE_PRETENSION_N`; a larger drive slackens it), the load cell's 100 lbf
+#: range, a small shaker's rating; and far above the load cell's noise floor (about 4 mN).
 DEFAULT_LEVEL_N = 1.0
 #: The level (N of load-cell force) the physical dissipation (``dissipation="physical"``) is
 #: measured and fitted at. The seed does not print its level; its heavily damped 9 Hz hump needs
@@ -82,8 +82,8 @@ DEFAULT_LEVEL_N = 1.0
 #: (`experiments/investigations/dissipation.py`, ``done_when``). The ringing tire must carry it:
 #: with its foam's loss (`rig.model.tire.RINGING_TIRE_DAMPING_RATIO`) its road force swings past
 #: its static load only above about 4 N, near its peak (``lift_off``). 3 N sits between, inside
-#: the load cell's 100 lbf range and the coil's rating; a wire drive is held below the wire's
-#: pretension (about 3 N) on the lines it would slacken (`rig.measure.limits`).
+#: the load cell's 100 lbf range and the coil's rating; the wire's pretension
+#: (`rig.model.fixtures.WIRE_PRETENSION_N`) is twice it.
 STATED_LEVEL_N = 3.0
 
 
