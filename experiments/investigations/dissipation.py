@@ -41,6 +41,11 @@ stinger, one and two bearings:
 * how much of the 10-20 Hz band the hub shows at the stated level as the seal's breakaway varies
   (`band_peaks_by_seal_breakaway`), one and two bearings.
 
+* issue 28's lightly damped modes (`light_modes_at_level`): at the stated level, each mode below
+  60 Hz damped less than 5 % on its own line, whether the hub and the sprung mass show it and
+  whether the seed reports a peak there; and the suspension alone's hub peaks near 1.5 Hz
+  (the stand-in's plate on its presliding spring).
+
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
 `tests/test_quasilinear.py` and `tests/test_energy.py`.
 
@@ -71,7 +76,7 @@ from rig.model.build import settled_data
 from rig.model.corner import SEAL_IWAN
 from rig.model.friction import iwan_in
 from rig.resources import calibration_path
-from rig.seed import ARM_PEAKS_HZ, TIRE_ALONE_HZ
+from rig.seed import ARM_PEAKS_HZ, DOMINANT_PEAK_HZ, FIRST_VERTICAL_HZ, TIRE_ALONE_HZ
 from rig.study.cli import finish_study, parse_study, run_study, study_parser
 from rig.study.measure import STATED_LEVEL_N
 from rig.study.report import Curve, bode_figure, write_summary
@@ -451,6 +456,119 @@ def suspension_alone_at_level() -> dict:
     }
 
 
+#: `light_modes_at_level`: a mode below `LIGHT_BELOW_HZ` damped less than this is a lightly
+#: damped one (a peak of Q above 10), which the seed's FRFs would show as a sharp peak.
+LIGHT_DAMPING_RATIO = 0.05
+LIGHT_BELOW_HZ = 60.0
+#: A mode shows in a response with a peak of at least `PEAK_PROMINENCE_DB` this near (relative).
+SHOWN_WITHIN = 0.03
+#: The peaks the seed reports for the car (Hz; Figs 76-86) and its 55-60 Hz arm bending
+#: (§5.3.2.2): a lightly damped mode within 5 % of one, or in that band, is one the seed saw.
+SEED_CAR_PEAKS_HZ = (FIRST_VERTICAL_HZ, *ARM_PEAKS_HZ, DOMINANT_PEAK_HZ)
+SEED_ARM_BENDING_BAND_HZ = (55.0, 60.0)
+#: The suspension alone's low lines (Hz) where the stand-in showed its plate on the presliding
+#: spring (a 1.5 Hz peak), and the levels (N of load-cell force) it is looked at.
+PLATE_AXIS_HZ = np.arange(0.5, 10.0, 0.05)
+PLATE_PEAK_BAND_HZ = (1.0, 2.5)
+PLATE_LEVELS_N = (0.2, STATED_LEVEL_N)
+
+
+def _seed_saw(f_hz: float) -> bool:
+    lo, hi = SEED_ARM_BENDING_BAND_HZ
+    return lo <= f_hz <= hi or any(abs(f_hz / s - 1) <= 0.05 for s in SEED_CAR_PEAKS_HZ)
+
+
+def _shown(f, response, f_hz: float) -> bool:
+    return any(
+        abs(p.frequency_hz / f_hz - 1) <= SHOWN_WITHIN
+        for p in find_peaks(f, response, min_prominence_db=PEAK_PROMINENCE_DB)
+    )
+
+
+def light_modes_at_level() -> dict:
+    """Issue 28's "no lightly damped mode below 60 Hz that the seed's FRFs do not show, unless
+    the report explains why the seed could not see it; no 1.5 Hz plate peak in the suspension
+    alone", on the physical model at the stated level (force control, short stinger).
+
+    Each driven mode of the stuck physical twin below `LIGHT_BELOW_HZ`, followed to its own line
+    (`mode_on_its_line`): those damped less than `LIGHT_DAMPING_RATIO` there, whether the hub
+    and the sprung mass (the seed's accelerometers) show a peak within `SHOWN_WITHIN`, whether
+    it is a peak the seed reports (`SEED_CAR_PEAKS_HZ`, its 55-60 Hz arm bending) and the bodies
+    that move most in it (stuck shape). A light mode neither response shows is one the seed
+    could not see in those FRFs. And the suspension alone's hub peaks in `PLATE_PEAK_BAND_HZ`
+    at `PLATE_LEVELS_N`."""
+    out: dict = {"level_n": STATED_LEVEL_N, "damping_ratio_below": LIGHT_DAMPING_RATIO}
+    f = AXIS_HZ
+    for bearings in BEARINGS:
+        m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
+        twin = rig.build(
+            "assembled", stinger="short", bearings=bearings, dissipation="physical", friction=False
+        )
+        d = settled_data(m)
+        q = quasilinear_frf(
+            m, level_n=STATED_LEVEL_N, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
+        )
+        hub, sprung = (q.frf.response(o, "hub:z") for o in OUTPUTS)
+        rows = []
+        for mode in mode_energies(
+            twin, settled_data(twin), f_min_hz=f[0], f_max_hz=LIGHT_BELOW_HZ, driven=True
+        ):
+            modes, k, line, settled = mode_on_its_line(m, q, mode.frequency_hz, _nearest, data=d)
+            fk, zk = float(modes.frequency_hz[k]), float(modes.damping_ratio[k])
+            if zk >= LIGHT_DAMPING_RATIO or fk >= LIGHT_BELOW_HZ:
+                continue
+            rows.append(
+                {
+                    "frequency_hz": round(fk, 2),
+                    "damping_ratio": round(zk, 4),
+                    "on_its_line": settled,
+                    "stuck_hz": round(mode.frequency_hz, 2),
+                    "shown_at_hub": _shown(f, hub, fk),
+                    "shown_at_sprung": _shown(f, sprung, fk),
+                    "a_seed_peak": _seed_saw(fk),
+                    "moving": top(
+                        dict(sorted(mode.kinetic_by_body.items(), key=lambda kv: -kv[1])), 3
+                    ),
+                }
+            )
+        out[f"bearings_{bearings}"] = {
+            "light_modes": rows,
+            "unexplained": [
+                r["frequency_hz"]
+                for r in rows
+                if (r["shown_at_hub"] or r["shown_at_sprung"]) and not r["a_seed_peak"]
+            ],
+        }
+    m = rig.build("suspension_only", support="stinger", stinger="short", dissipation="physical")
+    d = settled_data(m)
+    plate = {}
+    for level in PLATE_LEVELS_N:
+        q = quasilinear_frf(
+            m, level_n=level, frequency_hz=PLATE_AXIS_HZ, outputs=["hub:z"], data=d, control="force"
+        )
+        plate[f"{level:g}_n"] = {
+            "peaks_hz": [
+                round(p.frequency_hz, 2)
+                for p in find_peaks(
+                    PLATE_AXIS_HZ,
+                    q.frf.response("hub:z", "hub:z"),
+                    f_min=PLATE_PEAK_BAND_HZ[0],
+                    f_max=PLATE_PEAK_BAND_HZ[1],
+                    min_prominence_db=PEAK_PROMINENCE_DB,
+                )
+            ],
+            "band_lines_settled": bool(
+                q.converged[
+                    (PLATE_AXIS_HZ >= PLATE_PEAK_BAND_HZ[0])
+                    & (PLATE_AXIS_HZ <= PLATE_PEAK_BAND_HZ[1])
+                ].all()
+            ),
+            "lines_without_steady_state_hz": _runs_hz(PLATE_AXIS_HZ, ~q.converged),
+        }
+    out["suspension_alone_plate_peaks"] = plate
+    return out
+
+
 def done_when() -> dict:
     """Issue 28's first two Done-when lines, measured on the physical model at the stated level
     under force control (the quasi-linear stepped sine, short stinger)."""
@@ -713,6 +831,41 @@ def report_rows(summary: dict) -> list[tuple]:
                     f"half-power zeta {e['half_power_damping_ratio']}, {e['over_valley_db']} dB over its valley",
                 )
             )
+    light = summary.get("light_modes_at_level")
+    if light:
+        for bearings in BEARINGS:
+            e = light[f"bearings_{bearings}"]
+            for r in e["light_modes"]:
+                where = [
+                    n for n, k in (("hub", "shown_at_hub"), ("sprung", "shown_at_sprung")) if r[k]
+                ]
+                rows.append(
+                    (
+                        f"physical, {bearings} bearing(s), {light['level_n']:g} N: lightly damped mode "
+                        f"(zeta < {light['damping_ratio_below']:g})",
+                        "a seed peak" if r["a_seed_peak"] else "not a seed peak",
+                        f"{r['frequency_hz']} Hz, zeta {r['damping_ratio']}; "
+                        + (
+                            f"shows at the {' and '.join(where)}"
+                            if where
+                            else "shows at neither hub nor sprung"
+                        ),
+                        "moving: "
+                        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["moving"].items()),
+                    )
+                )
+        for level, e in light["suspension_alone_plate_peaks"].items():
+            rows.append(
+                (
+                    f"physical, suspension alone on the stinger, {level.replace('_n', ' N')}: hub peaks "
+                    f"{PLATE_PEAK_BAND_HZ[0]:g}-{PLATE_PEAK_BAND_HZ[1]:g} Hz",
+                    "none (the stand-in's plate peak was at 1.5 Hz)",
+                    ", ".join(f"{x:g}" for x in e["peaks_hz"]) or "none",
+                    "every band line settled"
+                    if e["band_lines_settled"]
+                    else "some band lines without a steady state",
+                )
+            )
     return rows
 
 
@@ -731,6 +884,8 @@ def main(argv=None) -> int:
     summary["done_when"] = done_when()
     print("band peaks by the seal's breakaway ...", flush=True)
     summary["band_peaks_by_seal_breakaway"] = band_peaks_by_seal_breakaway()
+    print("lightly damped modes at the stated level ...", flush=True)
+    summary["light_modes_at_level"] = light_modes_at_level()
     for key, (_, curves) in results.items():
         bode_figure(
             args.out / f"{key.replace('/', '_')}.png",
