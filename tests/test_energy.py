@@ -279,14 +279,14 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         assert not e["lifts_tire"] and e["unconverged_lines"] == 0
         if band_count(e) >= 3:
             assert abs(e["first_mode"]["frequency_hz"] / FIRST_VERTICAL_HZ - 1) > 0.1
-    # issue 28: every lightly damped mode below 60 Hz at the stated level is a peak the seed
-    # reports or one its hub and sprung accelerometers could not see; the suspension alone has
+    # issue 28: every lightly damped mode below 60 Hz at the stated level, each settled on its
+    # line, is near a peak the seed reports or one its hub and sprung accelerometers could not see; the suspension alone has
     # no plate peak near 1.5 Hz, on lines that all settled
     light = summary["light_modes_at_level"]
     for bearings in (1, 2):
         e = light[f"bearings_{bearings}"]
         assert e["light_modes"] and e["unexplained"] == []
-        assert all(r["damping_ratio"] < light["damping_ratio_below"] for r in e["light_modes"])
+        assert e["not_on_their_line"] == [] and e["lines_without_steady_state_hz"] == []
     for e in light["suspension_alone_plate_peaks"].values():
         assert e["band_lines_settled"] and e["peaks_hz"] == []
     assert (tmp_path / "report.md").exists()

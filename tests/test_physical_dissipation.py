@@ -11,8 +11,14 @@ import pytest
 
 from rig.checks import linear_modes
 from rig.energy import line_budgets
+from rig.measure.labels import input_weights
 from rig.measure.linear import linearize_at_rest
-from rig.measure.quasilinear import friction_loops, quasilinear_frf, quasilinear_modes
+from rig.measure.quasilinear import (
+    friction_loops,
+    line_response,
+    quasilinear_frf,
+    quasilinear_modes,
+)
 from rig.model.bearing import BEARING_IWAN
 from rig.model.build import settled_data
 from rig.model.friction import iwan_in, tendon_jacobian
@@ -124,33 +130,44 @@ def test_most_moving_picks_the_mode_in_the_band_that_moves_the_dof_most():
 
 @pytest.mark.slow
 def test_the_wire_stays_taut_at_the_stated_level_on_the_spring_supported_suspension(built):
-    """The wire's tension is the load-cell force, so its pretension must exceed the stated level.
-    On the spring-supported suspension near 19.3 Hz the hub swings so far (the bracket rocking
-    on its soft mount) that the wire's geometry shortens it by more than its stretch: those lines
-    are held where the wire stays taut, and run (with 3 N of pretension and a first-order hold,
-    the 19.3 Hz line went slack in its first cycle)."""
+    """The wire's tension is the load-cell force, so its pretension must exceed the stated
+    level. Near 19.3 Hz the spring-supported suspension's hub swings so far (the bracket rocking
+    on its soft mount) that the wire's geometry shortens it by more than its stretch, which its
+    first-order row does not see: those lines are held at the largest drive whose predicted
+    cycle keeps the wire taut (within the margin), and run."""
     from rig.measure.excitation import SteppedSine
+    from rig.measure.limits import HOLD_MARGIN, drive_capacity_n, travel_room, wire_shortening_m
     from rig.measure.stepped_sine import _Plan, stepped_sine
     from rig.model.fixtures import WIRE_PRETENSION_N
 
     assert WIRE_PRETENSION_N > STATED_LEVEL_N
     m = built("suspension_only", support="spring", dissipation="physical")
     excitation = SteppedSine(19.1, 19.5, 0.2, STATED_LEVEL_N, at_limit="hold")
+    d0 = settled_data(m)
+    room = HOLD_MARGIN * travel_room(m, d0)["wire"]
+    ss, loops = linearize_at_rest(m, d0), friction_loops(m, d0)
+    wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    row = tendon_jacobian(m, d0, wire)
+    # the geometry: first order for a small swing (24 phases of the cycle resolve its extreme
+    # to about 1 %); at the 7 N coil drive that holds 3 N at the load cell on the 19.5 Hz line,
+    # several times more
+    x = line_response(ss, loops, ss.B @ input_weights(m, d0, "shaker"), 19.5, -7.0j)[0][: m.nv]
+    assert wire_shortening_m(m, d0, 1e-3 * x) == pytest.approx(1e-3 * abs(row @ x), rel=0.02)
+    assert wire_shortening_m(m, d0, x) > 3.0 * abs(row @ x)
+    # held: the largest drive whose cycle fits, below the first-order capacity
+    plan = _Plan(m, excitation, "shaker", ["hub:z"], warm_start=False, label="s")
+    first_order = HOLD_MARGIN * drive_capacity_n(m, excitation)
+    held = plan.cap < 0.99 * first_order
+    assert held.sum() >= 2
+    for f, cap in zip(excitation.frequency_hz[held], plan.cap[held]):
+        at = (
+            wire_shortening_m(m, d0, plan._line_response(ss, loops, f, g)[: m.nv])
+            for g in (cap, 1.01 * cap)
+        )
+        assert next(at) <= room < next(at)
     with pytest.warns(UserWarning, match="held at the drive the shaker and the stinger or wire"):
         result = stepped_sine(
             m, excitation, input="shaker", outputs=["hub:z"], label="suspension_spring_support"
         )
     forces = np.array([np.abs(force).max() for force, _ in result.last_cycles.values()])
-    assert np.all((forces > 0.1) & (forces < STATED_LEVEL_N))
-    # the cycle's shortening: first order for a small swing; at the 7 N coil drive that holds
-    # 3 N at the load cell on the 19.5 Hz line, more than that (the first-order hold allowed it)
-    plan = _Plan(m, excitation, "shaker", ["hub:z"], warm_start=False, label="s")
-    d0 = settled_data(m)
-    wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-    row = tendon_jacobian(m, d0, wire)
-    ss = linearize_at_rest(m, d0)
-    x = plan._line_response(ss, friction_loops(m, d0), 19.5, 7.0)
-    assert plan._wire_shortening(d0, wire, 1e-3 * x) == pytest.approx(
-        1e-3 * abs(row @ x[: m.nv]), rel=0.01
-    )
-    assert plan._wire_shortening(d0, wire, x) > 1.5 * abs(row @ x[: m.nv])
+    assert np.all((forces > 0.5) & (forces < STATED_LEVEL_N))

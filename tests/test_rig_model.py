@@ -86,6 +86,24 @@ def test_linearising_a_frictional_model_is_refused(model):
     assert str(info.value).startswith("the model has bearing friction")
 
 
+@pytest.mark.parametrize("dissipation", ["stand_in", "physical"])
+def test_linearising_leaves_the_state_it_is_taken_about_as_it_was(built, dissipation):
+    """MuJoCo's differences restore the state they perturb but not what is derived from it; a
+    caller reading the settled data after linearising (the wire's settled length, the armature's
+    place: what a held line's room is measured from) must read the settled values."""
+    from rig.measure.linear import linearize_at_rest
+    from rig.model.build import settled_data
+
+    m = built("assembled", excitation="wire", dissipation=dissipation)
+    d = settled_data(m)
+    before = {
+        k: np.array(getattr(d, k)) for k in ("qpos", "sensordata", "ten_length", "qfrc_passive")
+    }
+    linearize_at_rest(m, d)
+    for k, v in before.items():
+        np.testing.assert_array_equal(getattr(d, k), v, err_msg=k)
+
+
 def _modes_hz(m, data=None, f_max=40.0, zeta_max=1.0):
     ss = linearize(m, data)
     s = np.log(np.linalg.eigvals(ss.A).astype(complex)) / ss.timestep

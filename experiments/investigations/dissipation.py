@@ -43,7 +43,7 @@ stinger, one and two bearings:
 
 * issue 28's lightly damped modes (`light_modes_at_level`): at the stated level, each mode below
   60 Hz damped less than 5 % on its own line, whether the hub and the sprung mass show it and
-  whether the seed reports a peak there; and the suspension alone's hub peaks near 1.5 Hz
+  whether it is near a peak the seed reports; and the suspension alone's hub peaks near 1.5 Hz
   (the stand-in's plate on its presliding spring).
 
 Linear and quasi-linear only (seconds): the time-domain checks of the describing function are
@@ -473,12 +473,22 @@ PLATE_PEAK_BAND_HZ = (1.0, 2.5)
 PLATE_LEVELS_N = (0.2, STATED_LEVEL_N)
 
 
+#: The car's lines for `light_modes_at_level` (Hz): from below the plate's and the wheel's
+#: lowest modes to above `LIGHT_BELOW_HZ`, so a mode the level moves across it is followed.
+LIGHT_AXIS_HZ = np.arange(0.5, 65.0, 0.05)
+
+
 def _seed_saw(f_hz: float) -> bool:
+    """Whether ``f_hz`` is within 5 % of a peak the seed reports for the car or in its 55-60 Hz
+    arm bending (its triplet's windows all but cover 12.8-17.3 Hz: a mode there is "near a
+    seed peak", not shown to be the one the seed saw)."""
     lo, hi = SEED_ARM_BENDING_BAND_HZ
     return lo <= f_hz <= hi or any(abs(f_hz / s - 1) <= 0.05 for s in SEED_CAR_PEAKS_HZ)
 
 
 def _shown(f, response, f_hz: float) -> bool:
+    """Whether ``response`` on lines ``f`` peaks (`PEAK_PROMINENCE_DB`) within `SHOWN_WITHIN`
+    of ``f_hz``."""
     return any(
         abs(p.frequency_hz / f_hz - 1) <= SHOWN_WITHIN
         for p in find_peaks(f, response, min_prominence_db=PEAK_PROMINENCE_DB)
@@ -490,15 +500,16 @@ def light_modes_at_level() -> dict:
     the report explains why the seed could not see it; no 1.5 Hz plate peak in the suspension
     alone", on the physical model at the stated level (force control, short stinger).
 
-    Each driven mode of the stuck physical twin below `LIGHT_BELOW_HZ`, followed to its own line
-    (`mode_on_its_line`): those damped less than `LIGHT_DAMPING_RATIO` there, whether the hub
-    and the sprung mass (the seed's accelerometers) show a peak within `SHOWN_WITHIN`, whether
-    it is a peak the seed reports (`SEED_CAR_PEAKS_HZ`, its 55-60 Hz arm bending) and the bodies
-    that move most in it (stuck shape). A light mode neither response shows is one the seed
+    Each driven mode of the stuck physical twin on `LIGHT_AXIS_HZ`, followed to its own line
+    (`mode_on_its_line`): those below `LIGHT_BELOW_HZ` and damped less than
+    `LIGHT_DAMPING_RATIO` there (each once), whether the hub and the sprung mass (the seed's
+    accelerometers) show a peak within `SHOWN_WITHIN`, whether it is near a peak the seed
+    reports (`_seed_saw`), whether it settled on its line, and the bodies that move most in the
+    stuck mode it was followed from. A light mode neither response shows is one the seed
     could not see in those FRFs. And the suspension alone's hub peaks in `PLATE_PEAK_BAND_HZ`
     at `PLATE_LEVELS_N`."""
     out: dict = {"level_n": STATED_LEVEL_N, "damping_ratio_below": LIGHT_DAMPING_RATIO}
-    f = AXIS_HZ
+    f = LIGHT_AXIS_HZ
     for bearings in BEARINGS:
         m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
         twin = rig.build(
@@ -509,14 +520,14 @@ def light_modes_at_level() -> dict:
             m, level_n=STATED_LEVEL_N, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
         )
         hub, sprung = (q.frf.response(o, "hub:z") for o in OUTPUTS)
-        rows = []
-        for mode in mode_energies(
-            twin, settled_data(twin), f_min_hz=f[0], f_max_hz=LIGHT_BELOW_HZ, driven=True
-        ):
+        rows, seen = [], set()
+        for mode in mode_energies(twin, settled_data(twin), f_max_hz=f[-1], driven=True):
             modes, k, line, settled = mode_on_its_line(m, q, mode.frequency_hz, _nearest, data=d)
             fk, zk = float(modes.frequency_hz[k]), float(modes.damping_ratio[k])
-            if zk >= LIGHT_DAMPING_RATIO or fk >= LIGHT_BELOW_HZ:
-                continue
+            if zk >= LIGHT_DAMPING_RATIO or fk >= LIGHT_BELOW_HZ or round(fk, 2) in seen:
+                continue  # not light, above the band, or a mode already followed to
+            seen.add(round(fk, 2))
+            kinetic = sorted(mode.kinetic_by_body.items(), key=lambda kv: -kv[1])
             rows.append(
                 {
                     "frequency_hz": round(fk, 2),
@@ -526,9 +537,8 @@ def light_modes_at_level() -> dict:
                     "shown_at_hub": _shown(f, hub, fk),
                     "shown_at_sprung": _shown(f, sprung, fk),
                     "a_seed_peak": _seed_saw(fk),
-                    "moving": top(
-                        dict(sorted(mode.kinetic_by_body.items(), key=lambda kv: -kv[1])), 3
-                    ),
+                    # what moves in the stuck mode it was followed from
+                    "stuck_moving": top(dict(kinetic), 3),
                 }
             )
         out[f"bearings_{bearings}"] = {
@@ -538,6 +548,8 @@ def light_modes_at_level() -> dict:
                 for r in rows
                 if (r["shown_at_hub"] or r["shown_at_sprung"]) and not r["a_seed_peak"]
             ],
+            "not_on_their_line": [r["frequency_hz"] for r in rows if not r["on_its_line"]],
+            "lines_without_steady_state_hz": _runs_hz(f, ~q.converged),
         }
     m = rig.build("suspension_only", support="stinger", stinger="short", dissipation="physical")
     d = settled_data(m)
@@ -843,15 +855,16 @@ def report_rows(summary: dict) -> list[tuple]:
                     (
                         f"physical, {bearings} bearing(s), {light['level_n']:g} N: lightly damped mode "
                         f"(zeta < {light['damping_ratio_below']:g})",
-                        "a seed peak" if r["a_seed_peak"] else "not a seed peak",
+                        "near a seed peak" if r["a_seed_peak"] else "not a seed peak",
                         f"{r['frequency_hz']} Hz, zeta {r['damping_ratio']}; "
                         + (
                             f"shows at the {' and '.join(where)}"
                             if where
                             else "shows at neither hub nor sprung"
                         ),
-                        "moving: "
-                        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["moving"].items()),
+                        ("" if r["on_its_line"] else "not settled on its line; ")
+                        + f"followed from the stuck {r['stuck_hz']} Hz, moving: "
+                        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["stuck_moving"].items()),
                     )
                 )
         for level, e in light["suspension_alone_plate_peaks"].items():

@@ -8,7 +8,9 @@ not carry stops at once, naming the limit, instead of on its first bad line.
 * The armature's stroke (`SHAKER_STROKE_PEAK_M`) and the wire's pretension depend on what the
   shaker drives: they are predicted from the built model's stuck linearisation (a few
   milliseconds) on every line of a stepped sine, or over a multisine's period
-  (`check_predicted_limits`), before the first step is simulated.
+  (`check_predicted_limits`), before the first step is simulated; on a stepped sine's lines the
+  wire's room also by its length over the cycle (`wire_shortening_m`: a hub that swings far
+  sideways shortens it by the geometry too).
 
 The time-domain checks (`rig.measure.readout.check_shaker`, `check_wire_taut`) still watch every
 step of every test: sliding friction and the tire's nonlinearity, which the stuck linearisation
@@ -38,7 +40,12 @@ __all__ = [
     "predicted_drive_n",
     "travel_room",
     "wire_pretension_n",
+    "wire_shortening_m",
+    "WIRE_CYCLE_SAMPLES",
 ]
+
+#: Phases of a line's cycle at which the wire's length is evaluated (`wire_shortening_m`).
+WIRE_CYCLE_SAMPLES = 24
 
 
 def round_down(x: float) -> str:
@@ -90,6 +97,39 @@ def wire_pretension_n(model: mujoco.MjModel) -> float | None:
         model.tendon_stiffness[t]
         * (settled_data(model).ten_length[t] - model.tendon_lengthspring[t, 1])
     )
+
+
+def wire_shortening_m(
+    model: mujoco.MjModel, d0: mujoco.MjData, position_amplitude: np.ndarray, work=None
+) -> float:
+    """How far below its settled length (m) the wire's length falls over the cycle of a steady
+    state whose position amplitude (complex, in the tangent space of ``d0.qpos``) is
+    ``position_amplitude``: at `WIRE_CYCLE_SAMPLES` phases, each pose the settled one moved by
+    ``Re(amplitude e^(j phase))``, as a line's warm start places it. A hub swinging far sideways
+    shortens the wire by its geometry too, which the wire's first-order row does not see.
+    ``work``: an `mujoco.MjData` to reuse."""
+    t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, "wire")
+    work = mujoco.MjData(model) if work is None else work
+    shortest = math.inf
+    for phase in np.linspace(0.0, 2 * np.pi, WIRE_CYCLE_SAMPLES, endpoint=False):
+        work.qpos[:] = d0.qpos
+        mujoco.mj_integratePos(
+            model, work.qpos, (position_amplitude * np.exp(1j * phase)).real, 1.0
+        )
+        mujoco.mj_kinematics(model, work)
+        mujoco.mj_comPos(model, work)
+        mujoco.mj_tendon(model, work)
+        shortest = min(shortest, float(work.ten_length[t]))
+    return max(0.0, float(d0.ten_length[t]) - shortest)
+
+
+def _stuck_states_per_n(model, d0, ss, frequency_hz: np.ndarray) -> np.ndarray:
+    """The stuck linearisation's complex state amplitude per unit coil force on each line,
+    (n_freq, n_state)."""
+    column = ss.B @ input_weights(model, d0, "shaker")
+    z = np.exp(2j * np.pi * np.asarray(frequency_hz, float) * ss.timestep)
+    M = z[:, None, None] * np.eye(ss.A.shape[0])[None] - ss.A[None]
+    return np.linalg.solve(M, np.broadcast_to(column, (z.size, column.size))[..., None])[..., 0]
 
 
 def predicted_drive_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndarray:
@@ -196,6 +236,16 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
     d0 = settled_data(model)
     if isinstance(excitation, SteppedSine):
         peak = {name: drive * np.abs(h) for name, h in swing.items()}  # amplitude per line
+        if "wire" in peak:  # and the wire's geometry: its length over each line's cycle
+            work = mujoco.MjData(model)
+            states = _stuck_states_per_n(model, d0, linearize_at_rest(model, d0), f)
+            peak["wire"] = np.maximum(
+                peak["wire"],
+                [
+                    wire_shortening_m(model, d0, g * x[: model.nv], work)
+                    for g, x in zip(drive, states)
+                ],
+            )
     else:  # the periodic steady state over one period, by the bins' responses
         period = excitation.period(model.opt.timestep)
         n = period.size

@@ -47,7 +47,14 @@ from .control import next_drive
 from .estimation import sine_fit, sine_power_fraction
 from .excitation import SteppedSine, check_resolvable
 from .labels import find, input_weights
-from .limits import HOLD_MARGIN, check_predicted_limits, drive_capacity_n, round_down, travel_room
+from .limits import (
+    HOLD_MARGIN,
+    check_predicted_limits,
+    drive_capacity_n,
+    round_down,
+    travel_room,
+    wire_shortening_m,
+)
 from .linear import linearize_at_rest, transfer
 from .quasilinear import friction_loops, line_response
 from .readout import (
@@ -79,10 +86,10 @@ DIAGNOSTICS = (
 #: Fixed-point iterations of the predicted coil drive of a force-controlled line of a model with
 #: friction elements (its quasi-linear load-cell force depends on the drive).
 DRIVE_PREDICTION_ITERATIONS = 8
-#: Iterations of a held line's capacity on its quasi-linear response (`_Plan._held_capacity`).
-HOLD_ITERATIONS = 8
-#: Phases of a line's predicted cycle at which a held line's wire length is evaluated.
-WIRE_CYCLE_SAMPLES = 24
+#: Bisections of a held line's drive that does not fit at its first-order capacity
+#: (`_Plan._held_capacity`): the drive found is below the largest that fits by at most 2^-16 of
+#: that capacity.
+HOLD_BISECTIONS = 16
 #: A mode counts for the settling decay if it is at least this coupled to the test's input and
 #: outputs (relative to the most coupled mode); modes the drive cannot excite (a free wheel's
 #: neutral roll, by symmetry) do not hold a line back.
@@ -334,57 +341,43 @@ class _Plan:
         return float(abs(self.readout.load_cell_weights @ (ss.C[rows] @ x)))
 
     def _held_capacity(self, ss, loops, d0) -> np.ndarray:
-        """Each line's largest held drive (N): `HOLD_MARGIN` of what the hardware carries
-        (`drive_capacity_n`, by the stuck linearisation). With friction elements a sliding
-        element lets the armature and the wire swing further than stuck (the bare plate slides
-        on its bearing), so each line's capacity is found again on its quasi-linear response at
-        that capacity itself (the controller may raise the drive to it), until it fits. The
-        wire's shortening is its length over that cycle (`_wire_shortening`): a hub swinging
-        far sideways shortens it by the geometry too, which its first-order row does not see."""
+        """Each line's largest held drive (N): `HOLD_MARGIN` of what the hardware carries. First
+        by the stuck linearisation's first-order swings (`drive_capacity_n`); then on the line's
+        own predicted steady state at that drive (quasi-linear with friction elements, whose
+        sliding lets the armature and the wire swing further than stuck: the bare plate slides
+        on its bearing), with the wire's shortening its length over the cycle
+        (`wire_shortening_m`: a hub that swings far sideways shortens it by the geometry too).
+        A line whose steady state does not fit at its first-order capacity is held at the
+        largest drive that fits, by bisection (the swings grow with the drive, faster than in
+        proportion once the geometry or sliding enters)."""
         m = self.model
         cap = HOLD_MARGIN * drive_capacity_n(m, self.excitation)
-        if not loops.names:
-            return cap
-        travel = []  # (what a steady state's amplitude swings the limited element by, its room)
+        work = mujoco.MjData(m)
+        swings = []  # (what a steady state's amplitude swings a limited element by, its room)
         for name, room in travel_room(m, d0).items():
             if name == "armature":
                 arm = m.jnt_dofadr[
                     mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "shaker/armature")
                 ]
-                travel.append((lambda x, arm=arm: abs(x[arm]), room))
+                swings.append((lambda x, arm=arm: abs(x[arm]), room))
             else:
-                wire = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "wire")
-                travel.append((lambda x, wire=wire: self._wire_shortening(d0, wire, x), room))
-        for k, f in enumerate(self.excitation.frequency_hz):
-            for _ in range(
-                HOLD_ITERATIONS
-            ):  # the cap must fit at itself: the controller may reach it
-                drive = cap[k]
-                x = self._line_response(ss, loops, f, drive)
-                room = min(
-                    [SHAKER_FORCE_RATING_N]
-                    + [r * drive / max(swing(x), 1e-300) for swing, r in travel]
-                )
-                if drive <= HOLD_MARGIN * room * (1 + 1e-9):
-                    break
-                cap[k] = HOLD_MARGIN * room
-        return cap
+                swings.append((lambda x: wire_shortening_m(m, d0, x[: m.nv], work), room))
+        if not swings:
+            return cap
 
-    def _wire_shortening(self, d0, wire: int, x: np.ndarray) -> float:
-        """How far below its settled length (m) the wire's length falls over the cycle of a
-        steady state's complex amplitude ``x`` (`WIRE_CYCLE_SAMPLES` phases, each pose the
-        settled one moved by ``Re(x e^(j phase))``, as a line's warm start places it)."""
-        m, nv = self.model, self.model.nv
-        work = mujoco.MjData(m)
-        lengths = []
-        for phase in np.linspace(0.0, 2 * np.pi, WIRE_CYCLE_SAMPLES, endpoint=False):
-            work.qpos[:] = d0.qpos
-            mujoco.mj_integratePos(m, work.qpos, (x[:nv] * np.exp(1j * phase)).real, 1.0)
-            mujoco.mj_kinematics(m, work)
-            mujoco.mj_comPos(m, work)
-            mujoco.mj_tendon(m, work)
-            lengths.append(work.ten_length[wire])
-        return max(0.0, float(d0.ten_length[wire] - min(lengths)))
+        def fits(f_hz: float, drive_n: float) -> bool:
+            x = self._line_response(ss, loops, f_hz, drive_n)
+            return all(swing(x) <= HOLD_MARGIN * room for swing, room in swings)
+
+        for k, f in enumerate(self.excitation.frequency_hz):
+            if fits(f, cap[k]):
+                continue
+            lo, hi = 0.0, cap[k]
+            for _ in range(HOLD_BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if fits(f, mid) else (lo, mid)
+            cap[k] = lo
+        return cap
 
     def _check_tire_predicted(self, ss, d0, steady: list[np.ndarray], label: str) -> None:
         """`InvalidTestError` before the first step if a line's steady state at its first drive

@@ -5,6 +5,7 @@ converge (a start too far from any equilibrium)."""
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -242,7 +243,13 @@ def transition_fd(
     differentiated by the same arithmetic). A model with yielding tendons (Iwan friction,
     `rig.model.friction`) is differentiated by stepping it (`_stepped_transition_fd`): MuJoCo
     4.0.1's differences of such a model step its perturbed states with the tendons' plastic
-    state reset, as if every tendon's rest length were zero."""
+    state reset, as if every tendon's rest length were zero.
+
+    Differentiated on a copy of ``d``: MuJoCo's differences restore the state they perturb but
+    leave its derived quantities (sensors, tendon lengths) at the last perturbed evaluation,
+    which a caller reading ``d`` afterwards (a settled state's wire length, the armature's place)
+    would take for the settled ones."""
+    d = copy.copy(d)
     if np.any(m.tendon_plasticadr >= 0):
         _stepped_transition_fd(m, d, eps, A, B, C, D)
         return

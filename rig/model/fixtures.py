@@ -50,9 +50,9 @@ __all__ = [
 #: chosen). The wire's tension is the load-cell force, so a drive of amplitude A about a
 #: pretension P leaves it slack once A > P. Twice the stated level (3 N,
 #: `rig.study.measure.STATED_LEVEL_N`) leaves half the pretension for what a line's start and
-#: the harmonics of sliding friction add (with 3 N, the level itself, the spring-supported
-#: suspension's 19.3 Hz line went slack in its first cycle). It bears on the tire too (the
-#: wire-driven car's tire load; `rig.matched_preload_n`).
+#: the harmonics of sliding friction add (at a pretension equal to the level the tension would
+#: touch zero on every cycle). It bears on the tire too (the wire-driven car's tire load;
+#: `rig.matched_preload_n`).
 WIRE_PRETENSION_N = 6.0
 SHAKER_BELOW_ROAD_M = 0.30
 SHAKER_ABOVE_HUB_M = 0.30
