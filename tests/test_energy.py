@@ -280,8 +280,8 @@ def test_the_dissipation_investigation_budgets_both_models(tmp_path):
         if band_count(e) >= 3:
             assert abs(e["first_mode"]["frequency_hz"] / FIRST_VERTICAL_HZ - 1) > 0.1
     # issue 28: every lightly damped mode below 60 Hz at the stated level, each settled on its
-    # line, is near a peak the seed reports or one its hub and sprung accelerometers could not see; the suspension alone has
-    # no plate peak near 1.5 Hz, on lines that all settled
+    # line, is near a peak the seed reports or one its hub and sprung accelerometers could not
+    # see; the suspension alone has no plate peak near 1.5 Hz, on lines that all settled
     light = summary["light_modes_at_level"]
     for bearings in (1, 2):
         e = light[f"bearings_{bearings}"]

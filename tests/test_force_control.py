@@ -75,6 +75,27 @@ def test_a_line_the_hardware_cannot_carry_is_refused_or_held(built):
     assert any("held at the drive the shaker" in str(w.message) for w in caught)
 
 
+@pytest.mark.parametrize(
+    "config, options, output",
+    [
+        ("bare", {"stinger": "short"}, "plate:z"),
+        ("suspension_only", {"support": "stinger"}, "hub:z"),
+    ],
+)
+def test_a_stand_in_lines_held_drive_is_its_first_order_capacity(built, config, options, output):
+    """The stand-in's stuck state and no wire: the predicted swings are linear in the drive, so
+    every line's held drive is `HOLD_MARGIN` of its first-order capacity exactly. The check on
+    the line's own steady state must not bisect a line whose binding swing is its room to
+    round-off, which would hold the default studies' lines a fraction lower."""
+    from rig.measure.limits import HOLD_MARGIN
+    from rig.measure.stepped_sine import _Plan
+
+    m = built(config, **options)
+    exc = SteppedSine(0.5, 60.0, 0.1, 1.0, at_limit="hold")
+    plan = _Plan(m, exc, "shaker", [output], warm_start=False, label=config)
+    np.testing.assert_allclose(plan.cap, HOLD_MARGIN * drive_capacity_n(m, exc), rtol=1e-12)
+
+
 def test_bad_control_settings_are_refused_by_name(capsys):
     with pytest.raises(ExcitationError, match="control must be one of force, open_loop"):
         SteppedSine(5.0, 10.0, 1.0, 1.0, control="closed")

@@ -90,7 +90,9 @@ def test_linearising_a_frictional_model_is_refused(model):
 def test_linearising_leaves_the_state_it_is_taken_about_as_it_was(built, dissipation):
     """MuJoCo's differences restore the state they perturb but not what is derived from it; a
     caller reading the settled data after linearising (the wire's settled length, the armature's
-    place: what a held line's room is measured from) must read the settled values."""
+    place: what a held line's room is measured from) must read the settled values. (The physical
+    model is differentiated by stepping copies, which never touched its data; the stand-in's
+    `mujoco.mjd_transitionFD` left it 1e-5 off.)"""
     from rig.measure.linear import linearize_at_rest
     from rig.model.build import settled_data
 

@@ -505,7 +505,8 @@ def light_modes_at_level() -> dict:
     `LIGHT_DAMPING_RATIO` there (each once), whether the hub and the sprung mass (the seed's
     accelerometers) show a peak within `SHOWN_WITHIN`, whether it is near a peak the seed
     reports (`_seed_saw`), whether it settled on its line, and the bodies that move most in the
-    stuck mode it was followed from. A light mode neither response shows is one the seed
+    stuck mode it was followed from; and every followed mode, light or not, that did not settle
+    on its line (``not_on_their_line``). A light mode neither response shows is one the seed
     could not see in those FRFs. And the suspension alone's hub peaks in `PLATE_PEAK_BAND_HZ`
     at `PLATE_LEVELS_N`."""
     out: dict = {"level_n": STATED_LEVEL_N, "damping_ratio_below": LIGHT_DAMPING_RATIO}
@@ -520,13 +521,23 @@ def light_modes_at_level() -> dict:
             m, level_n=STATED_LEVEL_N, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
         )
         hub, sprung = (q.frf.response(o, "hub:z") for o in OUTPUTS)
-        rows, seen = [], set()
-        for mode in mode_energies(twin, settled_data(twin), f_max_hz=f[-1], driven=True):
+        rows, seen, unsettled = [], [], []
+        for mode in mode_energies(
+            twin, settled_data(twin), f_min_hz=f[0], f_max_hz=f[-1], driven=True
+        ):
             modes, k, line, settled = mode_on_its_line(m, q, mode.frequency_hz, _nearest, data=d)
             fk, zk = float(modes.frequency_hz[k]), float(modes.damping_ratio[k])
-            if zk >= LIGHT_DAMPING_RATIO or fk >= LIGHT_BELOW_HZ or round(fk, 2) in seen:
-                continue  # not light, above the band, or a mode already followed to
-            seen.add(round(fk, 2))
+            if not settled:
+                unsettled.append(round(fk, 2))
+            # not light, above the band, or a mode already followed to (within the tolerance
+            # `mode_on_its_line` settles to)
+            if (
+                zk >= LIGHT_DAMPING_RATIO
+                or fk >= LIGHT_BELOW_HZ
+                or any(abs(fk - x) < 0.05 for x in seen)
+            ):
+                continue
+            seen.append(fk)
             kinetic = sorted(mode.kinetic_by_body.items(), key=lambda kv: -kv[1])
             rows.append(
                 {
@@ -548,7 +559,7 @@ def light_modes_at_level() -> dict:
                 for r in rows
                 if (r["shown_at_hub"] or r["shown_at_sprung"]) and not r["a_seed_peak"]
             ],
-            "not_on_their_line": [r["frequency_hz"] for r in rows if not r["on_its_line"]],
+            "not_on_their_line": unsettled,
             "lines_without_steady_state_hz": _runs_hz(f, ~q.converged),
         }
     m = rig.build("suspension_only", support="stinger", stinger="short", dissipation="physical")

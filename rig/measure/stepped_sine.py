@@ -87,9 +87,9 @@ DIAGNOSTICS = (
 #: friction elements (its quasi-linear load-cell force depends on the drive).
 DRIVE_PREDICTION_ITERATIONS = 8
 #: Bisections of a held line's drive that does not fit at its first-order capacity
-#: (`_Plan._held_capacity`): the drive found is below the largest that fits by at most 2^-16 of
-#: that capacity.
-HOLD_BISECTIONS = 16
+#: (`_Plan._held_capacity`): the drive found is below the largest that fits by at most 2^-10 of
+#: that capacity, finer than the wire's cycle is sampled (`rig.measure.limits.WIRE_CYCLE_SAMPLES`).
+HOLD_BISECTIONS = 10
 #: A mode counts for the settling decay if it is at least this coupled to the test's input and
 #: outputs (relative to the most coupled mode); modes the drive cannot excite (a free wheel's
 #: neutral roll, by symmetry) do not hold a line back.
@@ -367,7 +367,8 @@ class _Plan:
 
         def fits(f_hz: float, drive_n: float) -> bool:
             x = self._line_response(ss, loops, f_hz, drive_n)
-            return all(swing(x) <= HOLD_MARGIN * room for swing, room in swings)
+            # round-off slack: at a first-order capacity the binding swing is its room itself
+            return all(swing(x) <= HOLD_MARGIN * room * (1 + 1e-9) for swing, room in swings)
 
         for k, f in enumerate(self.excitation.frequency_hz):
             if fits(f, cap[k]):
