@@ -239,13 +239,10 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
         if "wire" in peak:  # and the wire's geometry: its length over each line's cycle
             work = mujoco.MjData(model)
             states = _stuck_states_per_n(model, d0, linearize_at_rest(model, d0), f)
-            peak["wire"] = np.maximum(
-                peak["wire"],
-                [
-                    wire_shortening_m(model, d0, g * x[: model.nv], work)
-                    for g, x in zip(drive, states)
-                ],
-            )
+            amplitudes = drive[:, None] * states[:, : model.nv]
+            geometric = np.array([wire_shortening_m(model, d0, x, work) for x in amplitudes])
+            first_order = peak["wire"]
+            peak["wire"] = np.maximum(first_order, geometric)
     else:  # the periodic steady state over one period, by the bins' responses
         period = excitation.period(model.opt.timestep)
         n = period.size
@@ -277,6 +274,21 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
         k = int(np.argmax(peak["wire"]))
         if peak["wire"][k] > stretch:
             pretension = wire_pretension_n(model)
+            if isinstance(excitation, SteppedSine) and geometric[k] > 1.01 * first_order[k]:
+                # the hub's swing shortens it more than the tension's: the largest level whose
+                # cycle keeps it taut, by bisection (the shortening grows faster than the level)
+                lo, hi = 0.0, 1.0
+                for _ in range(30):
+                    mid = 0.5 * (lo + hi)
+                    fits = wire_shortening_m(model, d0, mid * amplitudes[k], work) <= stretch
+                    lo, hi = (mid, hi) if fits else (lo, mid)
+                raise InvalidTestError(
+                    f"{label}: the wire would go slack on {where(k)} at --level {level:g} N: over the line's "
+                    f"cycle its length would fall by {1e6 * peak['wire'][k]:.0f} um, more than the "
+                    f"{1e6 * stretch:.0f} um its {pretension:.2f} N pretension stretches it, mostly by the hub's "
+                    f"swing, whose geometry shortens it (predicted by the stuck linearisation); lower the level "
+                    f"to at most {round_down(level * lo)} N"
+                )
             raise InvalidTestError(
                 f"{label}: the wire would go slack on {where(k)} at --level {level:g} N: its tension would swing "
                 f"by {pretension * peak['wire'][k] / stretch:.2f} N about its {pretension:.2f} N pretension "
