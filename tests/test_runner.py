@@ -490,19 +490,21 @@ def test_a_shaker_past_its_rating_or_stroke_stops_the_test_naming_the_line_and_t
 
 def test_a_wire_the_hubs_swing_would_slacken_is_refused_with_a_level_that_passes(built):
     """Near 19 Hz the spring-supported suspension's hub swings so far sideways that the wire's
-    geometry, not its tension, would slacken it: refused before the first step, saying so, with
-    the largest level whose predicted cycle keeps the wire taut, which the check then passes."""
+    geometry, not its tension alone, would slacken it: refused before the first step, saying
+    so, with the largest level whose predicted cycle keeps the wire taut on every line, which
+    the check then passes (from 20 N, a line other than the refused one binds there)."""
     import re
 
     from rig.measure.limits import check_predicted_limits
 
     m = built("suspension_only", support="spring")
-    with pytest.raises(rig.errors.InvalidTestError) as info:
-        check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, 6.0), "suspension")
-    message = str(info.value)
-    assert "mostly by the hub's swing, whose geometry shortens it" in message
-    allowed = float(re.search(r"lower the level to at most ([\d.]+) N", message).group(1))
-    assert 1.0 < allowed < 6.0
-    check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, allowed), "suspension")
-    with pytest.raises(rig.errors.InvalidTestError):
-        check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, 1.02 * allowed), "suspension")
+    for level in (6.0, 20.0):
+        with pytest.raises(rig.errors.InvalidTestError) as info:
+            check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, level), "suspension")
+        message = str(info.value)
+        assert "the hub's swing shortens it by its geometry too" in message
+        allowed = float(re.search(r"lower the level to at most ([\d.]+) N", message).group(1))
+        assert 1.0 < allowed < 6.0
+        check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, allowed), "suspension")
+        with pytest.raises(rig.errors.InvalidTestError):
+            check_predicted_limits(m, SteppedSine(18.5, 20.0, 0.1, 1.02 * allowed), "suspension")

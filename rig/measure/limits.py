@@ -275,19 +275,31 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
         if peak["wire"][k] > stretch:
             pretension = wire_pretension_n(model)
             if isinstance(excitation, SteppedSine) and geometric[k] > 1.01 * first_order[k]:
-                # the hub's swing shortens it more than the tension's: the largest level whose
-                # cycle keeps it taut, by bisection (the shortening grows faster than the level)
+                # the hub's swing shortens it too: the largest level whose cycle keeps it taut on
+                # every line, by bisection on a common scale of the lines refused at this level
+                # (the others stay taut below it; the shortening grows faster than the level)
+                refused = np.flatnonzero(peak["wire"] > stretch)
+
+                def taut(scale: float) -> bool:
+                    return all(
+                        max(
+                            scale * first_order[r],
+                            wire_shortening_m(model, d0, scale * amplitudes[r], work),
+                        )
+                        <= stretch
+                        for r in refused
+                    )
+
                 lo, hi = 0.0, 1.0
-                for _ in range(30):
+                for _ in range(20):
                     mid = 0.5 * (lo + hi)
-                    fits = wire_shortening_m(model, d0, mid * amplitudes[k], work) <= stretch
-                    lo, hi = (mid, hi) if fits else (lo, mid)
+                    lo, hi = (mid, hi) if taut(mid) else (lo, mid)
                 raise InvalidTestError(
                     f"{label}: the wire would go slack on {where(k)} at --level {level:g} N: over the line's "
-                    f"cycle its length would fall by {1e6 * peak['wire'][k]:.0f} um, more than the "
-                    f"{1e6 * stretch:.0f} um its {pretension:.2f} N pretension stretches it, mostly by the hub's "
-                    f"swing, whose geometry shortens it (predicted by the stuck linearisation); lower the level "
-                    f"to at most {round_down(level * lo)} N"
+                    f"cycle its length would fall by {1e6 * peak['wire'][k]:.0f} um ({1e6 * first_order[k]:.0f} um "
+                    f"of it at first order), more than the {1e6 * stretch:.0f} um its {pretension:.2f} N "
+                    "pretension stretches it: the hub's swing shortens it by its geometry too (predicted by "
+                    f"the stuck linearisation); lower the level to at most {round_down(level * lo)} N"
                 )
             raise InvalidTestError(
                 f"{label}: the wire would go slack on {where(k)} at --level {level:g} N: its tension would swing "
