@@ -57,6 +57,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from functools import cache
 
 import mujoco
 import numpy as np
@@ -259,17 +260,33 @@ def first_hump_by_tilt() -> dict:
     return out
 
 
+@cache
+def _physical_car(bearings: int):
+    """The physical car on the short stinger and its settled state (built once per study)."""
+    m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
+    return m, settled_data(m)
+
+
+@cache
+def _physical_car_at(bearings: int, level_n: float):
+    """`_physical_car`'s force-controlled quasi-linear stepped sine at ``level_n`` (N of
+    load-cell force) on `AXIS_HZ`, hub and sprung: solved once, read by every block."""
+    m, d = _physical_car(bearings)
+    return quasilinear_frf(
+        m, level_n=level_n, frequency_hz=AXIS_HZ, outputs=OUTPUTS, data=d, control="force"
+    )
+
+
 def band_modes() -> dict:
     """Per bearing count and level: each stuck 10-20 Hz mode of the physical twin on its own line
     of the force-controlled quasi-linear stepped sine (`mode_on_its_line`, the mode nearest the
     line), its damping there and the share of the line's loss in friction hysteresis."""
     out: dict = {}
     for bearings in BEARINGS:
-        m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
+        m, d = _physical_car(bearings)
         twin = rig.build(
             "assembled", stinger="short", bearings=bearings, dissipation="physical", friction=False
         )
-        d = settled_data(m)
         stuck = [
             q
             for q in mode_energies(
@@ -278,9 +295,7 @@ def band_modes() -> dict:
             if BAND_HZ[0] <= q.frequency_hz <= BAND_HZ[1]
         ]
         for level in BAND_LEVELS_N:
-            q = quasilinear_frf(
-                m, level_n=level, frequency_hz=AXIS_HZ, outputs=["hub:z"], data=d, control="force"
-            )
+            q = _physical_car_at(bearings, level)
             rows = []
             for mode in stuck:
                 modes, k, line, settled = mode_on_its_line(
@@ -413,16 +428,13 @@ def first_mode_by_level() -> dict:
     """The one-bearing car's first vertical mode on its line at each of `SCAN_LEVELS_N` (force
     control): where the bearing starts to slide, the mode leaves the tilt's frequency and falls
     towards the seed's 9 Hz, its damping and its friction share rising."""
-    m = rig.build("assembled", stinger="short", dissipation="physical")
-    d = settled_data(m)
+    m, d = _physical_car(1)
     presliding = iwan_in(m, BEARING_IWAN).presliding_m
     f = AXIS_HZ
     first = (f >= FIRST_BAND_HZ[0]) & (f <= FIRST_BAND_HZ[1])
     out = {}
     for level in SCAN_LEVELS_N:
-        q = quasilinear_frf(
-            m, level_n=level, frequency_hz=f, outputs=["sprung:z"], data=d, control="force"
-        )
+        q = _physical_car_at(1, level)
         sprung = q.frf.response("sprung:z", "hub:z")
         hump = float(f[first][np.argmax(np.abs(sprung[first]))])
         mode, _ = _first_mode_on_its_line(m, q, hump, d)
@@ -602,12 +614,9 @@ def done_when() -> dict:
     dominant = (f >= DOMINANT_BAND_HZ[0]) & (f <= DOMINANT_BAND_HZ[1])
     sprung_max = {}
     for bearings in BEARINGS:
-        m = rig.build("assembled", stinger="short", bearings=bearings, dissipation="physical")
-        d = settled_data(m)
+        m, d = _physical_car(bearings)
         tests = {
-            level: quasilinear_frf(
-                m, level_n=level, frequency_hz=f, outputs=OUTPUTS, data=d, control="force"
-            )
+            level: _physical_car_at(bearings, level)
             for level in sorted({*LEVEL_CHANGE_N, STATED_LEVEL_N})
         }
         q = tests[STATED_LEVEL_N]
@@ -893,23 +902,29 @@ def report_rows(summary: dict) -> list[tuple]:
     return rows
 
 
+#: The study's blocks after the models' budgets, in order: summary key, progress line, function.
+BLOCKS = (
+    ("lift_off", "lift-off ceilings", lift_off),
+    ("first_hump_by_tilt", "first hump by tilt", first_hump_by_tilt),
+    ("band_modes", "10-20 Hz modes at level", band_modes),
+    ("done_when", "issue 28's Done-when at the stated level", done_when),
+    (
+        "band_peaks_by_seal_breakaway",
+        "band peaks by the seal's breakaway",
+        band_peaks_by_seal_breakaway,
+    ),
+    ("light_modes_at_level", "lightly damped modes at the stated level", light_modes_at_level),
+)
+
+
 def main(argv=None) -> int:
     args = parse_study(study_parser(__doc__, "dissipation", df_hz=None), argv)
     t0 = time.perf_counter()
     results = evaluate()
     summary = {key: entry for key, (entry, _) in results.items()}
-    print("lift-off ceilings ...", flush=True)
-    summary["lift_off"] = lift_off()
-    print("first hump by tilt ...", flush=True)
-    summary["first_hump_by_tilt"] = first_hump_by_tilt()
-    print("10-20 Hz modes at level ...", flush=True)
-    summary["band_modes"] = band_modes()
-    print("issue 28's Done-when at the stated level ...", flush=True)
-    summary["done_when"] = done_when()
-    print("band peaks by the seal's breakaway ...", flush=True)
-    summary["band_peaks_by_seal_breakaway"] = band_peaks_by_seal_breakaway()
-    print("lightly damped modes at the stated level ...", flush=True)
-    summary["light_modes_at_level"] = light_modes_at_level()
+    for key, what, block in BLOCKS:
+        print(f"{what} ...", flush=True)
+        summary[key] = block()
     for key, (_, curves) in results.items():
         bode_figure(
             args.out / f"{key.replace('/', '_')}.png",
