@@ -29,7 +29,7 @@ from ..model.build import settled_data
 from ..model.fixtures import SHAKER_FORCE_RATING_N, SHAKER_STROKE_PEAK_M
 from .excitation import BurstRandom, Multisine, SteppedSine, Sweep
 from .labels import find, input_weights
-from .linear import linearize_at_rest, load_cell_force_rows, transfer
+from .linear import linearize_at_rest, load_cell_force_rows, state_response, transfer
 
 __all__ = [
     "coil_peak_n",
@@ -121,15 +121,6 @@ def wire_shortening_m(
         mujoco.mj_tendon(model, work)
         shortest = min(shortest, float(work.ten_length[t]))
     return max(0.0, float(d0.ten_length[t]) - shortest)
-
-
-def _stuck_states_per_n(model, d0, ss, frequency_hz: np.ndarray) -> np.ndarray:
-    """The stuck linearisation's complex state amplitude per unit coil force on each line,
-    (n_freq, n_state)."""
-    column = ss.B @ input_weights(model, d0, "shaker")
-    z = np.exp(2j * np.pi * np.asarray(frequency_hz, float) * ss.timestep)
-    M = z[:, None, None] * np.eye(ss.A.shape[0])[None] - ss.A[None]
-    return np.linalg.solve(M, np.broadcast_to(column, (z.size, column.size))[..., None])[..., 0]
 
 
 def predicted_drive_n(model: mujoco.MjModel, excitation: SteppedSine) -> np.ndarray:
@@ -238,7 +229,10 @@ def check_predicted_limits(model: mujoco.MjModel, excitation, label: str) -> Non
         peak = {name: drive * np.abs(h) for name, h in swing.items()}  # amplitude per line
         if "wire" in peak:  # and the wire's geometry: its length over each line's cycle
             work = mujoco.MjData(model)
-            states = _stuck_states_per_n(model, d0, linearize_at_rest(model, d0), f)
+            ss = linearize_at_rest(model, d0)  # per unit coil force, each line's stuck state
+            states = state_response(ss, f, (ss.B @ input_weights(model, d0, "shaker"))[:, None])[
+                ..., 0
+            ]
             amplitudes = drive[:, None] * states[:, : model.nv]
             geometric = np.array([wire_shortening_m(model, d0, x, work) for x in amplitudes])
             first_order = peak["wire"]

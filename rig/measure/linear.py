@@ -108,17 +108,23 @@ def transfer(
     Solved line by line (batched), not by eigendecomposition: rigid-body and repeated modes make
     ``A`` defective, and its eigenvectors would then lose accuracy.
     """
+    return ss.C[rows] @ state_response(ss, frequency_hz, ss.B[:, cols]) + ss.D[rows][:, cols][None]
+
+
+def state_response(ss: StateSpace, frequency_hz: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+    """``(zI - A)^-1 inputs`` at ``z = e^{j 2 pi f T}``: the complex state amplitude per unit of
+    each column of ``inputs`` (n_state, k), shape (n_freq, n_state, k); solved line by line in
+    batches, as `transfer` needs it."""
     f = np.asarray(frequency_hz, float)
     z = np.exp(2j * np.pi * f * ss.timestep)
     n = ss.A.shape[0]
-    Bc = ss.B[:, cols]
-    Cr = ss.C[rows]
-    out = np.empty((f.size, len(rows), len(cols)), dtype=complex)
+    out = np.empty((f.size, n, inputs.shape[1]), dtype=complex)
     for start in range(0, f.size, 256):
         zz = z[start : start + 256]
         M = zz[:, None, None] * np.eye(n)[None] - ss.A[None]
-        X = np.linalg.solve(M, np.broadcast_to(Bc, (zz.size,) + Bc.shape))
-        out[start : start + 256] = Cr @ X + ss.D[rows][:, cols][None]
+        out[start : start + 256] = np.linalg.solve(
+            M, np.broadcast_to(inputs, (zz.size,) + inputs.shape)
+        )
     return out
 
 
